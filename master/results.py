@@ -5,6 +5,8 @@ A history is described by ``columns``: ``(name, unit, size)`` groups such as
 ... ``R_tip_G[3] [m]`` (1-based, as the FMU's structured names); in HDF5 one dataset of
 shape (rows, size) with a ``unit`` attribute. ``size`` may be a shape such as (n, 3): the
 columns are then ``R_a[1,1] [m]`` ... (row-major, the FMU's names) and the dataset (rows, n, 3).
+A group with unit ``None`` holds text (size 1): the CSV column is the bare ``name``, the
+HDF5 dataset (rows,) of strings.
 """
 import csv
 import importlib.util
@@ -26,17 +28,20 @@ def column_names(columns):
     cells = []
     for name, unit, size in columns:
         shape = _shape(size)
-        if shape == (1,):
-            cells.append(f"{name} [{unit}]")
+        if unit is None or shape == (1,):
+            cells.append(name if unit is None else f"{name} [{unit}]")
             continue
         cells += [f"{name}[{','.join(str(i + 1) for i in idx)}] [{unit}]" for idx in np.ndindex(*shape)]
     return cells
 
 
 def _flat(columns, values):
-    """One row from ``values`` {name: scalar or array}, checked against ``columns``."""
+    """One row from ``values`` {name: scalar, array or text}, checked against ``columns``."""
     row = []
-    for name, _, size in columns:
+    for name, unit, size in columns:
+        if unit is None:
+            row.append(str(values[name]))
+            continue
         size = int(np.prod(_shape(size)))
         v = np.atleast_1d(np.asarray(values[name], dtype=float)).reshape(-1)
         if v.shape != (size,):
@@ -56,7 +61,7 @@ class CsvHistory:
         self._file.flush()
 
     def write(self, values):
-        self._csv.writerow([repr(x) for x in _flat(self.columns, values)])
+        self._csv.writerow([x if isinstance(x, str) else repr(x) for x in _flat(self.columns, values)])
         self._file.flush()
 
     def close(self):
@@ -72,16 +77,18 @@ class Hdf5History:
         self._file = h5py.File(self.path, "w")
         self._sets = {}
         for name, unit, size in columns:
-            shape = _shape(size)
-            ds = self._file.create_dataset(name, shape=(0, *shape), maxshape=(None, *shape), dtype="f8", chunks=True)
-            ds.attrs["unit"] = unit
+            shape = () if unit is None else _shape(size)
+            dtype = h5py.string_dtype() if unit is None else "f8"
+            ds = self._file.create_dataset(name, shape=(0, *shape), maxshape=(None, *shape), dtype=dtype, chunks=True)
+            if unit is not None:
+                ds.attrs["unit"] = unit
             self._sets[name] = ds
 
     def write(self, values):
-        for name, _, size in self.columns:
+        for name, unit, size in self.columns:
             ds = self._sets[name]
             ds.resize(ds.shape[0] + 1, axis=0)
-            ds[-1] = np.asarray(values[name], dtype=float).reshape(_shape(size))
+            ds[-1] = str(values[name]) if unit is None else np.asarray(values[name], dtype=float).reshape(_shape(size))
         self._file.flush()
 
     def close(self):
@@ -89,12 +96,12 @@ class Hdf5History:
 
 
 class History:
-    """``stem``.csv, plus ``stem``.h5 when h5py is importable; a context manager."""
+    """``stem``.csv, plus ``stem``.h5 if ``hdf5`` (default: when h5py is importable); a context manager."""
 
-    def __init__(self, stem, columns):
+    def __init__(self, stem, columns, hdf5=HAVE_H5PY):
         stem = Path(stem)
         self.writers = [CsvHistory(stem.with_suffix(".csv"), columns)]
-        if HAVE_H5PY:
+        if hdf5:
             self.writers.append(Hdf5History(stem.with_suffix(".h5"), columns))
 
     @property
@@ -109,6 +116,9 @@ class History:
         return self
 
     def __exit__(self, *exc):
+        self.close()
+
+    def close(self):
         for w in self.writers:
             w.close()
 
@@ -122,20 +132,23 @@ def write_table(path, columns, rows):
     return Path(path)
 
 
-_HEADER = re.compile(r"^(?P<name>[^\[\s]+)(\[(?P<index>\d+(,\d+)*)\])? \[(?P<unit>[^\]]*)\]$")
+_HEADER = re.compile(r"^(?P<name>[^\[\s]+)(\[(?P<index>\d+(,\d+)*)\])?( \[(?P<unit>[^\]]*)\])?$")
 
 
 def read_table(path):
     """A CSV written here -> ({name: array (rows,) or (rows, size)}, {name: unit}); shaped groups
-    come flat, (rows, n * 3) in row-major order."""
+    come flat, (rows, n * 3) in row-major order; text columns (bare ``name``) are arrays of str
+    with unit None."""
     with open(path, newline="") as f:
-        header = next(csv.reader(f))
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        header, *cells = list(csv.reader(f))
     groups, units = {}, {}
     for k, cell in enumerate(header):
         m = _HEADER.match(cell)
-        if m is None:
-            raise ValueError(f"{path}: header cell {cell!r} is not 'name[i] [unit]'")
+        if m is None or (m["unit"] is None and m["index"] is not None):
+            raise ValueError(f"{path}: header cell {cell!r} is not 'name[i] [unit]' or a text column 'name'")
         groups.setdefault(m["name"], []).append(k)
         units[m["name"]] = m["unit"]
-    return ({name: data[:, idx] if len(idx) > 1 else data[:, idx[0]] for name, idx in groups.items()}, units)
+    table = np.array(cells, dtype=str).reshape(len(cells), len(header))
+    return ({name: table[:, idx[0]] if units[name] is None else
+             table[:, idx].astype(float) if len(idx) > 1 else table[:, idx[0]].astype(float)
+             for name, idx in groups.items()}, units)
