@@ -23,7 +23,8 @@ def _build_arguments(p):
 def _run(args):
     from master.run import run_case
     result = run_case(args.case, args.out or f"results/{Path(args.case).stem}", sigma=args.sigma, tip=args.tip,
-                      t_end=args.t_end, quiet=args.quiet, plots=not args.no_plots)
+                      t_end=args.t_end, quiet=args.quiet, plots=not args.no_plots, workers=args.workers,
+                      scheduler=args.scheduler)
     for label, path in result.files.items():
         print(f"{label}: {path}")
     print("wall time: " + ", ".join(f"{kind} {s:.2f} s" for kind, s in result.wall_time.items()))
@@ -36,6 +37,10 @@ def _run_arguments(p):
     p.add_argument("--tip", default=None,
                    help="node reference recorded as R_tip (default: the node of the first load, else the last node)")
     p.add_argument("--t-end", type=float, default=None, help="end time of the dynamic study [s] (default: the case's)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="local processes for a sweep's points (default: study.workers, else the CPU count)")
+    p.add_argument("--scheduler", default=None,
+                   help="dask scheduler address (tcp://host:8786) to run a sweep's points on (default: study.scheduler)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--no-plots", action="store_true", help="write result files only")
 
@@ -44,7 +49,8 @@ def _simulate(args):
     import json
     from master.simulate import simulate
     trim = json.loads(Path(args.trim).read_text()) if args.trim else None
-    start = {"beam": {"sigma": args.sigma}} if args.sigma is not None else None
+    sigma = args.sigma if args.sigma is not None else (trim or {}).get("sigma")
+    start = {"beam": {"sigma": sigma}} if sigma is not None else None
     result = simulate(args.case, args.out or f"results/{Path(args.case).stem}", fmu_dir=args.fmus,
                       scheme=args.scheme, dt=args.dt, t_end=args.t_end, trim=trim, start=start,
                       predictor=not args.no_predictor, tol=args.tol, max_passes=args.max_passes,
@@ -64,7 +70,8 @@ def _simulate_arguments(p):
     p.add_argument("--scheme", default="gauss-seidel", choices=list(SCHEMES), help="coupling scheme")
     p.add_argument("--dt", type=float, default=None, help="communication (= Newmark) step [s] (default: the case's)")
     p.add_argument("--t-end", type=float, default=None, help="end time [s] (default: the case's)")
-    p.add_argument("--trim", default=None, help="JSON file of a trim solution {alpha, delta_NAME, thrust} to start from")
+    p.add_argument("--trim", default=None, help="JSON file of a trim (sharpfmu trim --out): alpha, delta_NAME, thrust, "
+                   "the deformed state R_a, Psi and its sigma (unless --sigma)")
     p.add_argument("--sigma", type=float, default=None, help="stiffness scale (default: the case's)")
     p.add_argument("--tol", type=float, default=1e-6, help="strong coupling: relative load residual tolerance")
     p.add_argument("--max-passes", type=int, default=20, help="strong coupling: passes per step at most")
@@ -89,16 +96,20 @@ def _trim(args):
           f"T = {res.T:.4f} N per engine, z_tip / B = {res.z_tip / res.B:.4f}, CL = {res.CL:.4f}, "
           f"L / W = {res.lift / res.weight:.4f}")
     if args.out:
+        from master.simulate import trim_start
+        values = {k: np.asarray(v).tolist() for k, v in trim_start(res).items()}
+        values["sigma"] = case.structure.stiffness_scale if args.sigma is None else args.sigma
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.out).write_text(json.dumps(res.start_values(), indent=1))
-        print(f"trim: {args.out} (start values for sharpfmu simulate --trim)")
+        Path(args.out).write_text(json.dumps(values, indent=1))
+        print(f"trim: {args.out} (start values and deformed state for sharpfmu simulate --trim)")
 
 
 def _trim_arguments(p):
     p.add_argument("case", help="free-flight case file (TOML); settings from its [study.trim]")
     p.add_argument("--sigma", type=float, default=None, help="stiffness scale (default: the case's)")
     p.add_argument("--linear", action="store_true", help="linear trim: structure K_0 u = f about the undeformed state, not the nonlinear beam")
-    p.add_argument("--out", default=None, help="JSON file for the trim (alpha, delta_NAME, thrust)")
+    p.add_argument("--out", default=None, help="JSON file for the trim: alpha, delta_NAME [rad], thrust [N], deformed "
+                   "R_a, Psi, sigma (what sharpfmu simulate --trim starts from)")
 
 
 # verb -> (help, add arguments, run)

@@ -36,19 +36,27 @@ def tip_node(case, tip=None):
     return case.loads[0].node if case.loads else case.structure.n_nodes - 1
 
 
-def run_case(path, out, sigma=None, tip=None, t_end=None, quiet=True, plots=True):
+def run_case(path, out, sigma=None, tip=None, t_end=None, quiet=True, plots=True, workers=None, scheduler=None):
     """Run the study of the case file ``path``; results, plots in folder ``out`` (created).
 
     ``sigma``: stiffness scale (default: the case's); ``tip``: node reference for R_tip;
-    ``t_end`` [s]: overrides study.dynamic.t_end; ``quiet``: no progress bar.
-    Raises CaseError (bad case) or RunError (a study failed; its files so far are kept).
+    ``t_end`` [s]: overrides study.dynamic.t_end; ``quiet``: no progress bar; ``workers``
+    (local processes), ``scheduler`` (dask address): where sweep points run, overriding
+    study.workers and study.scheduler. Raises CaseError (bad case) or RunError (bad option,
+    a study failed; its files so far are kept).
     """
     case = load_case(path)
     if not case.study.run:
         raise RunError(f"{path}: study.run is empty, nothing to run")
+    if workers is not None and workers < 1:
+        raise RunError(f"workers: must be >= 1, got {workers}")
+    if scheduler is not None and not scheduler.strip():
+        raise RunError("scheduler: expected a dask scheduler address such as 'tcp://host:8786', got ''")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    r = Run(case=case, out=out, sigma=sigma, tip=tip_node(case, tip), t_end=t_end, quiet=quiet, plots=plots)
+    r = Run(case=case, out=out, sigma=sigma, tip=tip_node(case, tip), t_end=t_end, quiet=quiet, plots=plots,
+            workers=case.study.workers if workers is None else workers,
+            scheduler=case.study.scheduler if scheduler is None else scheduler)
     result = RunResult(r)
     for kind in case.study.run:
         t0 = time.perf_counter()

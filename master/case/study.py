@@ -106,8 +106,11 @@ STUDY_KINDS = {"static": StaticSettings, "modal": ModalSettings, "dynamic": Dyna
 
 @dataclass(frozen=True)
 class Study:
-    """``run``: analyses in order; each kind's settings (``dynamic`` is None when not given)."""
+    """``run``: analyses in order; each kind's settings (``dynamic`` is None when not given);
+    ``workers`` (local processes) and ``scheduler`` (dask address) run a sweep's points."""
     run: tuple = ()
+    workers: int | None = None
+    scheduler: str | None = None
     static: StaticSettings = StaticSettings()
     modal: ModalSettings = ModalSettings()
     dynamic: DynamicSettings | None = None
@@ -130,5 +133,9 @@ def parse_study(root):
             sub.done()
     if "dynamic" in run and "dynamic" not in settings:
         raise CaseError(f"{t.key('dynamic')}: missing required table (study.run has 'dynamic')")
+    workers = t.integer("workers", minimum=1) if t.has("workers") else None
+    scheduler = t.string("scheduler") if t.has("scheduler") else None
+    if scheduler is not None and not scheduler.strip():
+        raise t.error("scheduler", "expected a dask scheduler address such as 'tcp://host:8786', got ''")
     t.done()
-    return Study(run=tuple(run), **settings)
+    return Study(run=tuple(run), workers=workers, scheduler=scheduler, **settings)

@@ -17,6 +17,7 @@ class Run:
     ``tip``: node index recorded as R_tip; ``t_end``: dynamic end-time override [s] or None;
     ``static_state``: BeamState of the static study; ``modes``: Modes of the modal study;
     ``trim``: a trim solution {alpha, delta_NAME, thrust} the simulate study starts from;
+    ``workers``, ``scheduler``: where a sweep's points run (master.sweep.make_executor);
     ``files``: {label: Path} of every file written.
     """
     case: Case
@@ -26,6 +27,8 @@ class Run:
     t_end: float | None = None
     quiet: bool = True
     plots: bool = True
+    workers: int | None = None
+    scheduler: str | None = None
     static_state: BeamState | None = None
     modes: object = None
     trim: dict | None = None

@@ -1,0 +1,172 @@
+"""master.sweep: every point once, failures recorded, the table written as points finish,
+for the serial, process-pool and dask executors; the trim study through it."""
+import importlib.util
+import time
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from master.case import Case, CaseError, load_case
+from master.results import read_table
+from master.run import run_case
+from master.sweep import Dask, Grid, Processes, Serial, make_executor, run_sweep
+
+ROOT = Path(__file__).resolve().parents[2]
+GRID = Grid(a=[1.0, 2.0, 3.0], b=[10.0, 20.0])
+
+
+def toy(point):
+    """a * b and a label; ValueError at a = 2, b = 20."""
+    time.sleep(0.02)
+    if point["a"] == 2.0 and point["b"] == 20.0:
+        raise ValueError("no value at a = 2, b = 20")
+    return {"y": point["a"] * point["b"], "label": f"a{point['a']:g}"}
+
+
+def interrupted(point):
+    """Ctrl-C during the third point."""
+    if point["a"] == 2.0 and point["b"] == 10.0:
+        raise KeyboardInterrupt
+    return {"y": point["a"] * point["b"]}
+
+
+def check_toy(rows):
+    assert sorted(r["point"] for r in rows) == list(range(len(GRID)))
+    for r in rows:
+        assert (r["a"], r["b"]) == (GRID.points[r["point"]]["a"], GRID.points[r["point"]]["b"])
+        if (r["a"], r["b"]) == (2.0, 20.0):
+            assert r["status"] == "failed" and r["error"] == "ValueError: no value at a = 2, b = 20"
+            assert np.isnan(r["y"]) and r["label"] == ""
+        else:
+            assert r["status"] == "ok" and r["error"] == "" and r["y"] == r["a"] * r["b"]
+            assert r["label"] == f"a{r['a']:g}"
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    if importlib.util.find_spec("distributed") is None:
+        pytest.skip("dask.distributed is not installed (pip install 'sharpfmu[dask]')")
+    from distributed import LocalCluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as c:
+        yield c
+
+
+@pytest.mark.parametrize("kind", ["serial", "processes", "dask"])
+def test_every_point_once_and_the_failure_recorded(kind, tmp_path, request):
+    executor = {"serial": Serial, "processes": lambda: Processes(workers=2),
+                "dask": lambda: Dask(request.getfixturevalue("cluster").scheduler_address)}[kind]()
+    rows = run_sweep(toy, GRID, executor, out=tmp_path / "toy.csv", progress=False, units={"y": "m"})
+    check_toy(rows)
+    data, units = read_table(tmp_path / "toy.csv")
+    assert units == {"point": "1", "a": "1", "b": "1", "y": "m", "label": None, "status": None, "error": None}
+    assert list(data["point"]) == [r["point"] for r in rows]  # the file in completion order too
+    assert list(data["status"]).count("failed") == 1
+
+
+def test_hdf5_output_and_explicit_points(tmp_path):
+    h5py = pytest.importorskip("h5py")
+    grid = Grid.from_points([{"a": 2.0, "b": 20.0}, {"a": 3.0, "b": 1.0}])
+    rows = run_sweep(toy, grid, "serial", out=tmp_path / "toy.h5", progress=False)
+    assert [r["status"] for r in rows] == ["failed", "ok"] and rows[1]["y"] == 3.0
+    with h5py.File(tmp_path / "toy.h5") as f:
+        assert f["y"][:, 0][1] == 3.0 and np.isnan(f["y"][0, 0])
+        assert [s.decode() for s in f["status"][:]] == ["failed", "ok"]
+    assert read_table(tmp_path / "toy.csv")[0]["error"][0] == "ValueError: no value at a = 2, b = 20"
+
+
+@pytest.mark.parametrize("kind", ["serial", "processes"])
+def test_an_interrupted_sweep_keeps_its_finished_rows(kind, tmp_path):
+    out = tmp_path / "toy.csv"
+    seen = []
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(interrupted, GRID, make_executor(kind, workers=1), out=out, progress=False,
+                  on_row=lambda row: seen.append(len(read_table(out)[0]["point"])))
+    assert seen == [1, 2]  # each row on disk when its point finishes
+    data, _ = read_table(out)
+    assert list(data["point"]) == [0, 1] and list(data["y"]) == [10.0, 20.0]
+
+
+def test_failed_points_before_the_first_success_are_written_with_it(tmp_path):
+    rows = run_sweep(toy, Grid(a=[2.0], b=[20.0, 5.0]), "serial", out=tmp_path / "t.csv", progress=False)
+    assert [r["status"] for r in rows] == ["failed", "ok"]
+    data, _ = read_table(tmp_path / "t.csv")
+    assert list(data["status"]) == ["failed", "ok"] and np.isnan(data["y"][0])
+
+
+def test_all_points_failed_still_writes_the_table(tmp_path):
+    rows = run_sweep(toy, Grid(a=[2.0], b=[20.0]), "serial", out=tmp_path / "t.csv", progress=False)
+    assert rows[0]["status"] == "failed"
+    assert list(read_table(tmp_path / "t.csv")[0]) == ["point", "a", "b", "status", "error"]
+
+
+def bad_result(point):
+    return {"y": np.zeros(2)} if point["a"] == 2.0 else {"y": 1.0} if point["a"] == 1.0 else {"z": 1.0}
+
+
+def test_a_result_that_is_not_a_dict_of_the_same_scalars_fails_its_point():
+    rows = run_sweep(bad_result, Grid(a=[1.0, 2.0, 3.0]), "serial", progress=False)
+    assert [r["status"] for r in rows] == ["ok", "failed", "failed"]
+    assert rows[1]["error"] == "TypeError: result 'y' is not a scalar: ndarray"
+    assert rows[2]["error"] == "ValueError: result names ['z'] differ from ['y']"
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda: make_executor("threads"), "unknown executor 'threads'"),
+    (lambda: Processes(workers=0), "workers must be an integer >= 1, got 0"),
+    (lambda: make_executor(workers=0), "workers must be an integer >= 1, got 0"),
+    (lambda: make_executor("dask"), "needs a scheduler address"),
+    (lambda: Grid(), "empty grid"),
+    (lambda: Grid(a=[]), "empty grid: axis 'a' has no values"),
+    (lambda: Grid(status=[1]), r"axis names \['status'\] .* reserved"),
+    (lambda: Grid(a=[[1, 2]]), "axis 'a': values must be numbers or strings"),
+    (lambda: Grid.from_points([]), "empty grid"),
+    (lambda: Grid.from_points([{"a": 1}, {"a": 2, "c": 3}]), r"point 1: unknown axis names \['c'\], missing \[\]"),
+    (lambda: Grid.from_points([{"a": 1}], names=("a", "b")), r"point 0: unknown axis names \[\], missing \['b'\]"),
+    (lambda: run_sweep(toy, GRID, "serial", out="x.txt"), "expected a .csv or .h5 path"),
+])
+def test_bad_input_names_the_problem(make, message):
+    with pytest.raises(ValueError, match=message):
+        make()
+
+
+def test_default_executor_follows_workers_and_scheduler():
+    assert isinstance(make_executor(workers=1), Serial)
+    assert make_executor(workers=3).workers == 3 and isinstance(make_executor(), Processes)
+    if importlib.util.find_spec("distributed") is not None:
+        assert make_executor(workers=3, scheduler="tcp://localhost:8786").address == "tcp://localhost:8786"
+
+
+def test_trim_study_writes_its_table_through_the_sweep(tmp_path):
+    """The stiff HALE's linear trim (alpha = 8.572 deg, as in test_trim) in trim.csv with its status."""
+    text = (ROOT / "cases" / "hale.toml").read_text().replace(
+        'sigma = [1.0e-5, 0.1, 0.2, 0.3, 0.5], variants = ["linear", "nonlinear"]', 'sigma = [1.0e-5], variants = ["linear"]')
+    path = tmp_path / "hale.toml"
+    path.write_text(text.replace("[study]\n", "[study]\nworkers = 2\n"))
+    assert load_case(path).study.workers == 2
+    result = run_case(path, tmp_path / "out", plots=False, workers=1)  # one point: runs here anyway
+    data, units = read_table(result.files["trim"])
+    assert list(data["status"]) == ["ok"] and (data["sigma"][0], data["linear"][0]) == (1e-5, 1.0)
+    assert np.degrees(data["alpha"][0]) == pytest.approx(8.572, abs=0.01) and units["alpha"] == "rad"
+
+
+@pytest.mark.parametrize("study, message", [
+    ("workers = 0", "study.workers: must be >= 1, got 0"),
+    ("workers = 1.5", "study.workers: expected an integer"),
+    ("scheduler = 8786", "study.scheduler: expected a string"),
+    ("scheduler = ' '", "study.scheduler: expected a dask scheduler address"),
+])
+def test_case_sweep_keys_are_validated(study, message):
+    with pytest.raises(CaseError, match=message):
+        Case.from_string((ROOT / "cases" / "hale.toml").read_text().replace("[study]\n", f"[study]\n{study}\n"))
+
+
+def test_cli_workers_and_scheduler_reach_the_run(monkeypatch):
+    import master.run
+    from master.cli import main
+    seen = {}
+    monkeypatch.setattr(master.run, "run_case", lambda *a, **k: seen.update(k) or SimpleNamespace(files={}, wall_time={}))
+    assert main(["run", "x.toml", "--workers", "3", "--scheduler", "tcp://h:8786"]) == 0
+    assert (seen["workers"], seen["scheduler"]) == (3, "tcp://h:8786")
+    assert main(["run", "x.toml"]) == 0 and (seen["workers"], seen["scheduler"]) == (None, None)
