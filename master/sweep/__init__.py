@@ -25,7 +25,7 @@ def run_sweep(func, grid, executor="processes", out=None, progress=True, units=N
     ``Dask("tcp://host:8786")``); ``out``: a .csv (or .h5: .csv and HDF5) path written row by
     row, flushed, so an interrupted sweep keeps its finished points; ``progress``: a tqdm bar
     on stderr (points done, failures); ``units``: {column: unit}; ``on_row(row)``: called
-    in this process as each row is written. A failing point is recorded, the others go on.
+    in this process as each point finishes. A failing point is recorded, the others go on.
     """
     if isinstance(executor, str):
         executor = make_executor(executor)

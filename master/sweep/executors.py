@@ -5,8 +5,9 @@
 ``Serial`` runs in this process (debugging, tests); ``Processes`` in a local pool of
 ``workers`` processes; ``Dask`` on a dask.distributed cluster at a scheduler address.
 Pools start their workers with 'spawn': numba's parallel UVLM kernels run threads, which
-a forked child does not inherit safely. An exception in ``func`` fails its point only;
-a worker lost (killed, crashed) fails the points it took; KeyboardInterrupt stops the sweep.
+a forked child does not inherit safely. An exception in ``func`` fails its point only; a
+lost worker fails the points it took (a local pool is then broken: all its unfinished
+points fail); KeyboardInterrupt stops the sweep.
 """
 import numbers
 import os
@@ -20,11 +21,11 @@ _limits = []  # the threadpoolctl limits of this process, kept alive
 def limit_threads():
     """One numba and BLAS/OpenMP thread in this process (a worker among several)."""
     os.environ.update(dict.fromkeys(THREAD_VARIABLES, "1"))  # libraries loaded later
-    if not _limits:
+    if "numba" in sys.modules:  # per thread (the one running the point); starts numba's thread pool
+        sys.modules["numba"].set_num_threads(1)
+    if not _limits:  # the BLAS and OpenMP runtimes loaded so far, numba's included
         from threadpoolctl import threadpool_limits
         _limits.append(threadpool_limits(limits=1))
-    if "numba" in sys.modules:
-        sys.modules["numba"].set_num_threads(1)  # per thread: the one running the point
 
 
 def describe(error):

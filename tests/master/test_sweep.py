@@ -1,7 +1,6 @@
 """master.sweep: every point once, failures recorded, the table written as points finish,
 for the serial, process-pool and dask executors; the trim study through it."""
 import importlib.util
-import time
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -12,24 +11,11 @@ from master.case import Case, CaseError, load_case
 from master.results import read_table
 from master.run import run_case
 from master.sweep import Dask, Grid, Processes, Serial, make_executor, run_sweep
+from sweep_points import bad_result, crash, interrupted, toy
+from sweep_threads import threads
 
 ROOT = Path(__file__).resolve().parents[2]
 GRID = Grid(a=[1.0, 2.0, 3.0], b=[10.0, 20.0])
-
-
-def toy(point):
-    """a * b and a label; ValueError at a = 2, b = 20."""
-    time.sleep(0.02)
-    if point["a"] == 2.0 and point["b"] == 20.0:
-        raise ValueError("no value at a = 2, b = 20")
-    return {"y": point["a"] * point["b"], "label": f"a{point['a']:g}"}
-
-
-def interrupted(point):
-    """Ctrl-C during the third point."""
-    if point["a"] == 2.0 and point["b"] == 10.0:
-        raise KeyboardInterrupt
-    return {"y": point["a"] * point["b"]}
 
 
 def check_toy(rows):
@@ -88,6 +74,18 @@ def test_an_interrupted_sweep_keeps_its_finished_rows(kind, tmp_path):
     assert list(data["point"]) == [0, 1] and list(data["y"]) == [10.0, 20.0]
 
 
+def test_a_dead_worker_fails_points_but_loses_none():
+    rows = run_sweep(crash, Grid(a=[1.0, 2.0, 3.0]), Processes(workers=1), progress=False)
+    assert sorted(r["point"] for r in rows) == [0, 1, 2]
+    status = {r["a"]: (r["status"], r["error"]) for r in rows}
+    assert status[1.0] == ("ok", "") and status[2.0][0] == "failed" and "BrokenProcessPool" in status[2.0][1]
+
+
+def test_workers_of_a_pool_run_one_thread_each():
+    rows = run_sweep(threads, Grid(a=[1.0, 2.0]), Processes(workers=2), progress=False)
+    assert [(r["status"], r["numba"], r["blas"]) for r in rows] == [("ok", 1.0, 1.0)] * 2, rows
+
+
 def test_failed_points_before_the_first_success_are_written_with_it(tmp_path):
     rows = run_sweep(toy, Grid(a=[2.0], b=[20.0, 5.0]), "serial", out=tmp_path / "t.csv", progress=False)
     assert [r["status"] for r in rows] == ["failed", "ok"]
@@ -99,10 +97,6 @@ def test_all_points_failed_still_writes_the_table(tmp_path):
     rows = run_sweep(toy, Grid(a=[2.0], b=[20.0]), "serial", out=tmp_path / "t.csv", progress=False)
     assert rows[0]["status"] == "failed"
     assert list(read_table(tmp_path / "t.csv")[0]) == ["point", "a", "b", "status", "error"]
-
-
-def bad_result(point):
-    return {"y": np.zeros(2)} if point["a"] == 2.0 else {"y": 1.0} if point["a"] == 1.0 else {"z": 1.0}
 
 
 def test_a_result_that_is_not_a_dict_of_the_same_scalars_fails_its_point():

@@ -1,0 +1,9 @@
+"""A point function whose module imports numba, as the physics does, before the point runs."""
+import numba
+from threadpoolctl import threadpool_info
+
+
+def threads(point):
+    """The numba and BLAS/OpenMP threads the worker would use."""
+    return {"numba": numba.get_num_threads(),
+            "blas": max((lib["num_threads"] for lib in threadpool_info()), default=1)}
