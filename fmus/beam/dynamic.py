@@ -26,11 +26,15 @@ from fmus.beam.newton import ConvergenceError, NewtonSettings, newton
 
 @dataclass(frozen=True)
 class NewmarkSettings:
-    """Newmark damping ``alpha`` (>= 0), the Newton settings of each step, and how many
-    times a step whose Newton iteration fails may be cut in half (``max_halvings``)."""
+    """Newmark damping ``alpha`` (>= 0), the Newton settings of each step, how many
+    times a step whose Newton iteration fails may be cut in half (``max_halvings``), and
+    ``reuse_tangent``: modified Newton (the iteration matrix of the step's first iterate
+    is kept while the iterations contract; a step it fails is retried with full Newton
+    before it is cut in half)."""
     alpha: float = 0.0
     newton: NewtonSettings = NewtonSettings(tol=1e-6, max_iter=25)
     max_halvings: int = 4
+    reuse_tangent: bool = True
 
     def __post_init__(self):
         if not (0 <= self.alpha < 0.5):
@@ -92,22 +96,24 @@ class NewmarkIntegrator:
         """State at ``state.t + dt`` under ``loads`` (held over the step) and StepInfo.
 
         ``frame``: prescribed FrameState of a at t + dt for a clamped structure in a
-        moving frame (ignored in free flight). If Newton fails, the step is redone as two
-        half steps, up to ``settings.max_halvings`` levels; then ConvergenceError.
+        moving frame (ignored in free flight). If Newton fails (modified, then full), the
+        step is redone as two half steps, up to ``settings.max_halvings`` levels; then
+        ConvergenceError.
         """
         if not (dt > 0 and np.isfinite(dt)):
             raise ValueError(f"dt: must be > 0, got {dt}")
-        try:
-            return self._newmark_step(state, dt, loads, frame)
-        except ConvergenceError:
-            if _level >= self.settings.max_halvings:
-                raise
+        for modified in ((True, False) if self.settings.reuse_tangent else (False,)):
+            try:
+                return self._newmark_step(state, dt, loads, frame, modified)
+            except ConvergenceError:
+                if _level >= self.settings.max_halvings and not modified:
+                    raise
         mid_frame = None if frame is None else _mean_frame(state.frame, frame)
         half, info1 = self.step(state, 0.5 * dt, loads, mid_frame, _level + 1)
         out, info2 = self.step(half, 0.5 * dt, loads, frame, _level + 1)
         return out, StepInfo(info1.iterations + info2.iterations, info2.residual, info1.substeps + info2.substeps)
 
-    def _newmark_step(self, state, dt, loads, frame):
+    def _newmark_step(self, state, dt, loads, frame, modified):
         """One Newmark step with Newton iterations (see the module docstring)."""
         s, b, g = self.system, self.settings.beta, self.settings.gamma
         q_pred = state.q + dt * state.qd + dt ** 2 * (0.5 - b) * state.qdd
@@ -128,7 +134,7 @@ class NewmarkIntegrator:
         x0 = s.pack(state.qdd, np.r_[state.frame.v_a_dot, state.frame.omega_a_dot])
         scale = self._force_scale(state, loads)
         x, it, rel = newton(residual, jacobian, x0, self.settings.newton, scale,
-                            f"Newmark step at t = {state.t + dt:.6g} s")
+                            f"Newmark step at t = {state.t + dt:.6g} s", modified)
         q, qd, qdd, fr = unpack(x)
         if np.any(np.linalg.norm(q[:, 3:], axis=1) > 2 * np.pi - 0.5):
             raise ConvergenceError("Newmark step: a nodal rotation relative to frame a approaches 2 pi "

@@ -131,10 +131,11 @@ def test_stiff_free_frame_rotates_as_a_rigid_body():
 
 def test_newton_failure_halves_the_step():
     """A step load that the full step cannot converge is integrated in sub-steps, and the
-    result is reported as sub-stepped."""
+    result is reported as sub-stepped (full Newton: with modified Newton this extreme load
+    takes another, equally valid path of sub-steps that fails at t = 0.06 s)."""
     model = h_frame()
     system = BeamSystem(model, free_flight=True)
-    integ = NewmarkIntegrator(system, NewmarkSettings(alpha=0.02))
+    integ = NewmarkIntegrator(system, NewmarkSettings(alpha=0.02, reuse_tangent=False))
     F = np.zeros((model.n_nodes, 6))
     F[0, 2] = 3e5
     st = BeamState.reference(model)
@@ -214,3 +215,25 @@ def test_prescribed_frame_acceleration_acts_like_gravity(make_beam):
         runs.append(st.q)
     np.testing.assert_allclose(runs[0], runs[1], atol=1e-10)
     assert runs[0][-1, 2] < -1e-3
+
+
+def test_modified_newton_follows_full_newton():
+    """Modified Newton (tangent of the step's first iterate reused) converges to the same
+    Newmark solution as full Newton: the free H frame under a tip load pulse (large
+    rotation of frame a) agrees to the Newton tolerance over 40 steps."""
+    model = h_frame()
+    F = np.zeros((model.n_nodes, 6))
+    F[0, 2] = 2e3
+    tol = NewtonSettings(tol=1e-8)
+    runs = []
+    for reuse in (True, False):
+        integ = NewmarkIntegrator(BeamSystem(model, free_flight=True),
+                                  NewmarkSettings(newton=tol, reuse_tangent=reuse))
+        st = BeamState.reference(model)
+        for k in range(40):
+            st, info = integ.step(st, 0.02, BeamLoads(dead_G=F if k < 10 else 0 * F))
+        runs.append(st)
+    modified, full = runs
+    assert np.linalg.norm(full.frame.omega_a) > 0.01        # the frame really rotates
+    assert np.allclose(modified.q, full.q, rtol=0, atol=1e-7 * np.abs(full.q).max())
+    assert np.allclose(modified.frame.omega_a, full.frame.omega_a, atol=1e-7 * np.abs(full.frame.omega_a).max())
