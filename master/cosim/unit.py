@@ -4,6 +4,7 @@ FMPy turns every FMI status above warning into an ``FMICallException``; a reject
 ``doStep`` (fmi2Discard: the FMU logged why) becomes ``StepRejected`` naming the unit and
 the time, the one place where a status becomes an exception in the master.
 """
+import ctypes
 import shutil
 import time
 
@@ -24,6 +25,14 @@ class StepRejected(RuntimeError):
 def real_names(variables, causality):
     """Names of the Real variables of one causality ('input', 'output', 'parameter') in {name: variable}."""
     return [n for n, v in variables.items() if v.causality == causality and v.type == "Real"]
+
+
+_VR_P, _REAL_P = ctypes.POINTER(ctypes.c_uint32), ctypes.POINTER(ctypes.c_double)
+
+
+def _as_refs(vrs):
+    """Value references as a contiguous uint32 array (what ``Unit.refs`` returns; no copy then)."""
+    return np.ascontiguousarray(vrs, dtype=np.uint32).reshape(-1)
 
 
 class Unit:
@@ -54,7 +63,7 @@ class Unit:
         return np.array([self.variables[n].valueReference for n in names], dtype=np.uint32)
 
     def initialize(self, t0=0.0, values=None):
-        """Setup, set start values ``{name: value}`` (Real, Integer or Boolean), initialise."""
+        """Setup, set start values ``{name: value}`` (Real, Integer, Boolean or String), initialise."""
         self.enter_initialization(t0, values)
         self.fmu.exitInitializationMode()
 
@@ -68,15 +77,26 @@ class Unit:
             if var is None:
                 raise KeyError(f"{self.name}: no variable {name!r}")
             setter = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
-                      "Boolean": self.fmu.setBoolean}[var.type]
+                      "Boolean": self.fmu.setBoolean, "String": self.fmu.setString}[var.type]
             setter([var.valueReference], [value])
 
     def get(self, vrs):
-        return np.array(self.fmu.getReal(vrs)) if len(vrs) else np.zeros(0)
+        """Values of the Real variables ``vrs`` (a uint32 array from ``refs``), one fmi2GetReal."""
+        vrs = _as_refs(vrs)
+        out = np.empty(vrs.size)
+        if vrs.size:
+            self.fmu.fmi2GetReal(self.fmu.component, vrs.ctypes.data_as(_VR_P), vrs.size, out.ctypes.data_as(_REAL_P))
+        return out
 
     def set(self, vrs, values):
-        if len(vrs):
-            self.fmu.setReal(vrs, np.asarray(values, dtype=float).tolist())
+        """Set the Real variables ``vrs`` to ``values``, one fmi2SetReal."""
+        vrs = _as_refs(vrs)
+        values = np.ascontiguousarray(values, dtype=float)
+        if values.shape != vrs.shape:
+            raise ValueError(f"{self.name}: {values.size} values for {vrs.size} variables")
+        if vrs.size:
+            self.fmu.fmi2SetReal(self.fmu.component, vrs.ctypes.data_as(_VR_P), vrs.size,
+                                 values.ctypes.data_as(_REAL_P))
 
     def step(self, t, dt):
         t0 = time.perf_counter()
