@@ -17,26 +17,27 @@ from fmus.uvlm import fmu as uvlm_fmu
 from fmus.flightdyn import fmu as flightdyn_fmu
 from fmus.common.fmi import build_fmu
 from master.case import load_case
+from master.case.case import write_document
 from master.ssp import write_ssp
 
 
 def _beam(case, case_path, data_dir, tip=None):
-    """Beam FMU: a copy of the case file and the resolved tip node."""
+    """Beam FMU: the case document (bases merged) and the resolved tip node."""
     tip_node = case.structure.n_nodes - 1 if tip is None else case.node(tip)
-    shutil.copyfile(case_path, data_dir / beam_fmu.CASE_FILE)
+    write_document(case_path, data_dir / beam_fmu.CASE_FILE)
     (data_dir / beam_fmu.SETTINGS_FILE).write_text(json.dumps({"case": case.name, "tip_node": tip_node}))
     return beam_fmu.BeamSlave, [data_dir / beam_fmu.CASE_FILE, data_dir / beam_fmu.SETTINGS_FILE]
 
 
 def _uvlm(case, case_path, data_dir):
-    """UVLM FMU: a copy of the case file (its [[surfaces]] and [aero])."""
-    shutil.copyfile(case_path, data_dir / uvlm_fmu.CASE_FILE)
+    """UVLM FMU: the case document (its [[surfaces]] and [aero])."""
+    write_document(case_path, data_dir / uvlm_fmu.CASE_FILE)
     return uvlm_fmu.UVLMSlave, [data_dir / uvlm_fmu.CASE_FILE]
 
 
 def _flightdyn(case, case_path, data_dir, dynamics=None):
-    """flightdyn FMU: a copy of the case file and the mode (``dynamics``, default [flight] dynamics)."""
-    shutil.copyfile(case_path, data_dir / flightdyn_fmu.CASE_FILE)
+    """flightdyn FMU: the case document and the mode (``dynamics``, default [flight] dynamics)."""
+    write_document(case_path, data_dir / flightdyn_fmu.CASE_FILE)
     mode = dynamics or case.flight.dynamics
     (data_dir / flightdyn_fmu.SETTINGS_FILE).write_text(json.dumps({"case": case.name, "dynamics": mode}))
     return flightdyn_fmu.FlightDynamicsSlave, [data_dir / flightdyn_fmu.CASE_FILE, data_dir / flightdyn_fmu.SETTINGS_FILE]

@@ -9,9 +9,11 @@ axes. Gauss quadrature with nodes-per-element + 1 points is exact for the straig
 of the case files (the integrand is quadratic along a 2-node element).
 
 ``rigid_body_table(model)`` writes the result as a case file's ``[rigid_body]`` table, and
-``rigid_case_text(case_path)`` a rigid 6-DOF variant of a free-flight case file.
+``rigid_case_text(case_path)`` a rigid 6-DOF variant of a free-flight case file (a case with
+that file as its ``base``; cases/hale_rigid.toml is one).
 """
 from dataclasses import dataclass
+import os
 from pathlib import Path
 
 import numpy as np
@@ -72,26 +74,25 @@ def rigid_body_table(props: MassProperties) -> str:
     return f"[rigid_body]\nmass = {props.mass:.17g}\ncg = [{cg}]\ninertia = [{J}]\n"
 
 
-def rigid_case_text(case_path, sigma=None) -> str:
-    """The text of the free-flight case file ``case_path`` with ``[flight] dynamics = "rigid"``
-    and the ``[rigid_body]`` of its beam model (stiffness scale ``sigma``: irrelevant to the
-    mass); the case file must not have [flight] or [rigid_body] tables of its own."""
+def rigid_case_text(case_path, out_dir=".", sigma=None) -> str:
+    """A case file in ``out_dir`` that is the free-flight case ``case_path`` (its ``base``, by
+    relative path) flown as a rigid 6-DOF body: ``[flight] dynamics = "rigid"`` and the
+    ``[rigid_body]`` of its beam model (stiffness scale ``sigma``: irrelevant to the mass)."""
     from master.case import load_case
-    text = Path(case_path).read_text()
-    if any(line.strip() in ("[flight]", "[rigid_body]") for line in text.splitlines()):
-        raise ValueError(f"{case_path}: has its own [flight] or [rigid_body]; write the rigid variant by hand")
-    props = mass_properties(load_case(case_path).beam_model(sigma))
-    name = load_case(case_path).name
-    header = (f"# Rigid 6-DOF variant of {Path(case_path).name} (master.mass_properties.rigid_case_text): the same\n"
-              f"# lifting surfaces, engines and controls; mass, cg and inertia of its beam model.\n")
-    text = text.replace(f'name = "{name}"', f'name = "{name}_rigid"', 1)
-    return header + text + '\n[flight]\ndynamics = "rigid"\n\n' + rigid_body_table(props)
+    case = load_case(case_path)
+    if case.flight.dynamics == "rigid":
+        raise ValueError(f"{case_path}: already a rigid case")
+    base = Path(os.path.relpath(Path(case_path).resolve(), Path(out_dir).resolve())).as_posix()
+    return (f"# Rigid 6-DOF variant of {Path(case_path).name} (master.mass_properties.rigid_case_text): the same\n"
+            f"# lifting surfaces, engines and controls; mass, cg and inertia of its beam model.\n"
+            f'[case]\nbase = "{base}"\nname = "{case.name}_rigid"\n\n[flight]\ndynamics = "rigid"\n\n'
+            + rigid_body_table(mass_properties(case.beam_model(sigma))))
 
 
 def write_rigid_case(case_path, out_path, sigma=None) -> Path:
     """Write ``rigid_case_text(case_path)`` to ``out_path``; returns the path."""
     out_path = Path(out_path)
-    out_path.write_text(rigid_case_text(case_path, sigma))
+    out_path.write_text(rigid_case_text(case_path, out_path.parent, sigma))
     return out_path
 
 

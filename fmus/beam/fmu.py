@@ -1,7 +1,7 @@
 """The beam FMU: FMI variables of one case mapped onto a BeamSolver (one doStep = one Newmark step).
 
-Model data (resources/, written by ``master.build``): ``case.toml``, a copy of the case
-file (the validated, documented model description: structure, boundary, loads and their
+Model data (resources/, written by ``master.build``): ``case.json``, the case file as one
+document (bases merged; the validated, documented model description: structure, boundary, loads and their
 histories, gravity, study settings), and ``beam.json`` (what the build resolved: the tip
 node). The case's nodal loads are applied at ``t + dt`` of every step, in addition to the
 input loads ``F_a``/``M_a`` (dead in a, held over the step); ``case_loads = false``
@@ -25,7 +25,7 @@ from fmus.common.fmi import SharpSlave
 from master.case import load_case
 from master.case.study import DynamicSettings
 
-CASE_FILE = "case.toml"
+CASE_FILE = "case.json"
 SETTINGS_FILE = "beam.json"
 
 # prescribed motion of frame a (clamped structures): input name -> (shape, unit, start, description)

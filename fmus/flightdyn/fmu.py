@@ -1,6 +1,6 @@
 """The flightdyn FMU: FMI variables of one case mapped onto a ``FlightDynamics`` (one doStep = one step).
 
-Model data (resources/, written by ``master.build``): ``case.toml``, a copy of the case file
+Model data (resources/, written by ``master.build``): ``case.json``, the case file as one document (its bases merged)
 (its [flight], [controls.NAME], [propulsion.NAME], [rigid_body], [[engines]], control surfaces
 and gravity) and ``flightdyn.json`` (the mode the build chose: "flexible" or "rigid").
 
@@ -24,7 +24,7 @@ from fmus.flightdyn.schedules import KINDS
 from master.case import load_case
 from master.case.flight import commands
 
-CASE_FILE = "case.toml"
+CASE_FILE = "case.json"
 SETTINGS_FILE = "flightdyn.json"
 SCHEDULE = f"schedule kind: {', '.join(f'{i} {k}' for i, k in enumerate(KINDS))}"
 FRAME = {  # motion of frame a: name -> (shape, unit, description); inputs (flexible) or outputs (rigid)

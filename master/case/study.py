@@ -74,6 +74,7 @@ class DynamicSettings:
 
 
 SCHEME_NAMES = ("jacobi", "gauss-seidel", "strong")  # master.cosim.SCHEMES
+SIMULATE_STARTS = ("rest", "trim", "linear_trim")
 
 
 @dataclass(frozen=True)
@@ -81,7 +82,9 @@ class SimulateSettings:
     """Coupled time-domain run of the case's FMUs (master.simulate): coupling ``scheme``, step
     ``dt`` and ``t_end`` [s] (None: those of [study.dynamic], dt else the aero step), strong
     coupling to a relative load residual ``tolerance`` within ``max_passes``, the structural
-    ``predictor``, ParaView files every ``vtk_every`` steps (0: none)."""
+    ``predictor``, ParaView files every ``vtk_every`` steps (0: none); ``start``: from rest,
+    or trimmed first (``"trim"``: nonlinear, ``"linear_trim"``: linear; [study.trim] settings)
+    in level flight at the run's sigma."""
     scheme: str = "gauss-seidel"
     dt: float | None = None
     t_end: float | None = None
@@ -89,6 +92,7 @@ class SimulateSettings:
     max_passes: int = 20
     predictor: bool = True
     vtk_every: int = 0
+    start: str = "rest"
 
     @classmethod
     def from_table(cls, t):
@@ -97,7 +101,8 @@ class SimulateSettings:
                    tolerance=t.real("tolerance", cls.tolerance, positive=True),
                    max_passes=t.integer("max_passes", cls.max_passes, minimum=1),
                    predictor=t.boolean("predictor", cls.predictor),
-                   vtk_every=t.integer("vtk_every", cls.vtk_every, minimum=0))
+                   vtk_every=t.integer("vtk_every", cls.vtk_every, minimum=0),
+                   start=t.string("start", cls.start, choices=SIMULATE_STARTS))
 
 
 STUDY_KINDS = {"static": StaticSettings, "modal": ModalSettings, "dynamic": DynamicSettings,

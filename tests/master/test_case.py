@@ -266,3 +266,45 @@ thrust = 10.0
         Case.from_string(text.replace("[0.0, 2.0, 0.0]", "[0.0, 0.0, 0.0]"))
     with pytest.raises(ValueError, match="engines"):
         Case.from_string(text.replace('name = "prop"', 'name = "prop"\nrpm = 3'))
+
+
+def test_base_case_is_merged_under_the_case(tmp_path):
+    """``[case] base``: tables merge key by key, values and arrays of tables replace."""
+    (tmp_path / "base.toml").write_text(BASE)
+    (tmp_path / "derived.toml").write_text(
+        '[case]\nbase = "base.toml"\nname = "derived"\n\n[sections.s]\nmass_per_length = 3.0\n\n'
+        '[[loads]]\nnode = "wing.mid"\nframe = "a"\nforce = [0.0, 0.0, 5.0]\n')
+    base, derived = load_case(tmp_path / "base.toml"), load_case(tmp_path / "derived.toml")
+    assert derived.name == "derived"
+    assert np.allclose(derived.beam_model().S, base.beam_model().S)                   # stiffness kept
+    assert np.isclose(derived.beam_model().M_cs[0, 0, 0], 3.0)                        # mass replaced
+    assert [load.node for load in derived.loads] == [derived.node("wing.mid")]        # loads replaced
+
+
+def test_base_cycle_and_missing_base_are_case_errors(tmp_path):
+    (tmp_path / "a.toml").write_text('[case]\nbase = "b.toml"\n')
+    (tmp_path / "b.toml").write_text('[case]\nbase = "a.toml"\n')
+    with pytest.raises(CaseError, match="cycle"):
+        load_case(tmp_path / "a.toml")
+    (tmp_path / "c.toml").write_text('[case]\nbase = "missing.toml"\n')
+    with pytest.raises(CaseError, match="missing.toml: cannot read"):
+        load_case(tmp_path / "c.toml")
+
+
+def test_hale_doublet_cases_are_the_hale_with_the_figure_11_doublet():
+    """hale_doublet.toml = hale.toml + the elevator doublet (5 deg, T = 1 s) + a trimmed
+    simulate study; hale_doublet_rigid.toml = the same as a rigid body whose mass, cg and
+    inertia are those of the beam model (regenerate with master.mass_properties if it changes)."""
+    from master.mass_properties import mass_properties
+    hale, doublet, rigid = (load_case(CASES / f"{n}.toml") for n in ("hale", "hale_doublet", "hale_doublet_rigid"))
+    assert np.array_equal(doublet.structure.R0_a, hale.structure.R0_a)
+    assert all(np.array_equal(a.xi_a, b.xi_a) for a, b in zip(doublet.surfaces, hale.surfaces))
+    elevator = doublet.flight.controls[0].schedule
+    assert (elevator.kind, elevator.start, elevator.duration) == ("doublet", 0.5, 1.0)
+    assert np.isclose(np.degrees(elevator.amplitude), 5.0)
+    assert doublet.study.run == ("simulate",) and doublet.study.simulate.start == "trim"
+    props = mass_properties(hale.beam_model())
+    body = rigid.flight.rigid_body
+    assert rigid.flight.dynamics == "rigid" and rigid.study.simulate.start == "linear_trim"
+    assert np.isclose(body.mass, props.mass) and np.allclose(body.cg_a, props.cg_a)
+    assert np.allclose(body.J_cg_a, props.J_cg_a)
