@@ -22,12 +22,12 @@ import numpy as np
 from tqdm import tqdm
 
 from fmus.common.rotations import quat_to_rotation
+from fmus.common.vtk import Series
 from master import plots
 from master.build import NEEDS, build_case, communication_step
 from master.case import load_case
 from master.cosim import SCHEMES, LinearPredictor, StepRejected, Unit, links_by_name
 from master.cosim.schemes import StepReport
-from master.paraview import BeamSeries
 from master.results import History
 from master.studies.common import RunError
 
@@ -242,7 +242,9 @@ def simulate(case_path, out, fmu_dir=None, scheme="gauss-seidel", dt=None, t_end
     ``fmu_dir``: where the FMUs are (reused) or built (default ``out``/fmus); ``trim``: a trim
     (TrimResult, or a dict {alpha, delta_NAME, thrust[, R_a, Psi]}) to start from (start_values;
     run the beam at the trim's sigma through ``start``); ``start`` {unit: {name: value}};
-    ``vtk_every``: ParaView files of the beam every that many steps (0: none). Returns a
+    ``vtk_every``: ParaView files of the beam (written here) and of the lattice and wake
+    (written by the uvlm FMU, parameters vtk_dir and vtk_every) every that many steps
+    (0: none), in ``out``/paraview. Returns a
     SimulationResult; raises RunError when a unit rejects a step (rows so far kept).
     """
     case = load_case(case_path)
@@ -251,20 +253,26 @@ def simulate(case_path, out, fmu_dir=None, scheme="gauss-seidel", dt=None, t_end
     dt, n_steps = _time_grid(case, dt, t_end)
     fmus = fmu_paths(case_path, fmu_dir or out / "fmus")
     files, passes, t = {}, [], 0.0
-    with CoupledSystem(fmus, scheme, start_values(case, fmus, trim, start), predictor, 0.0, tol, max_passes) as system:
+    values = start_values(case, fmus, trim, start)
+    if vtk_every:
+        (out / "paraview").mkdir(exist_ok=True)
+        if "uvlm" in fmus:
+            values["uvlm"].update(vtk_dir=str((out / "paraview").resolve()), vtk_every=vtk_every)
+    with CoupledSystem(fmus, scheme, values, predictor, 0.0, tol, max_passes) as system:
         columns = [("t", "s", 1), ("passes", "1", 1), ("residual", "1", 1)] + system.columns()
-        vtk = BeamSeries(out / "paraview" / "beam", case.structure.connectivity) if vtk_every and "beam" in fmus \
-            else None
+        vtk = Series(out / "paraview" / "beam") if vtk_every and "beam" in fmus else None
         if vtk:
-            vtk.stem.parent.mkdir(exist_ok=True)
             files["paraview"] = vtk.path
+        if vtk_every and "uvlm" in fmus:
+            files["paraview_lattice"] = out / "paraview" / "lattice.pvd"
+            files["paraview_wake"] = out / "paraview" / "wake.pvd"
         bar = tqdm(total=n_steps, unit="step", desc=f"{case.name} {scheme}", file=sys.stderr,
                    disable=quiet or not sys.stderr.isatty())
         t_wall = time.perf_counter()
         try:
             with History(out / "simulation", columns) as history:
                 files.update({p.suffix[1:]: p for p in history.paths})
-                _record(history, system, vtk, 0, t, StepReport(passes=0))
+                _record(history, system, vtk, 0, t, StepReport(passes=0), case.structure.connectivity)
                 for k in range(1, n_steps + 1):
                     try:
                         report = system.step(t, dt)
@@ -273,7 +281,8 @@ def simulate(case_path, out, fmu_dir=None, scheme="gauss-seidel", dt=None, t_end
                                        f"are kept in {files['csv']}") from None
                     t = k * dt
                     passes.append(report.passes)
-                    _record(history, system, vtk if vtk and k % vtk_every == 0 else None, k, t, report)
+                    _record(history, system, vtk if vtk and k % vtk_every == 0 else None, k, t, report,
+                            case.structure.connectivity)
                     bar.update()
         finally:
             bar.close()
@@ -284,8 +293,8 @@ def simulate(case_path, out, fmu_dir=None, scheme="gauss-seidel", dt=None, t_end
     return SimulationResult(files, n_steps, t, np.array(passes, dtype=int), wall, unit_time)
 
 
-def _record(history, system, vtk, k, t, report):
-    """One history row (and ParaView file if ``vtk``) of the current outputs."""
+def _record(history, system, vtk, k, t, report, connectivity):
+    """One history row (and the beam's ParaView file, elements ``connectivity``, if ``vtk``)."""
     outputs = system.outputs()
     row = {"t": t, "passes": report.passes, "residual": report.residual}
     for (name, _, _), (unit, base) in zip(history.writers[0].columns[3:], system.keys):
@@ -295,4 +304,4 @@ def _record(history, system, vtk, k, t, report):
         beam = outputs["beam"]
         X_G = beam["p_G"] + beam["R_a"] @ quat_to_rotation(beam["quat"]).T
         data = {n: outputs[u][n] for u, names in VTK_DATA.items() if u in outputs for n in names}
-        vtk.add(k, t, X_G, data)
+        vtk.add(k, t, X_G, lines=connectivity, point_data=data)

@@ -39,10 +39,11 @@ def _q(tag):
 
 
 def _value(parent, var, value):
-    """ssv:Real / ssv:Integer / ssv:Boolean with ``value`` (or the variable's start)."""
+    """ssv:Real / ssv:Integer / ssv:Boolean / ssv:String with ``value`` (or the variable's start)."""
     value = var.start if value is None else value
     text = {"Real": lambda v: repr(float(v)), "Integer": lambda v: str(int(v)),
-            "Boolean": lambda v: "true" if v in (True, 1, "true", "1") else "false"}[var.type](value)
+            "Boolean": lambda v: "true" if v in (True, 1, "true", "1") else "false",
+            "String": lambda v: "" if v is None else str(v)}[var.type](value)
     ET.SubElement(parent, _q(f"ssv:{var.type}"), value=text)
 
 

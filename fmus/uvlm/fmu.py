@@ -1,6 +1,6 @@
 """The UVLM FMU: FMI variables of one case mapped onto a ``UVLM`` (one doStep = one wake row shed).
 
-Model data (resources/, written by ``master.build``): ``case.toml``, a copy of the case file
+Model data (resources/, written by ``master.build``): ``case.json``, the case file as one document (its bases merged)
 (its ``[[surfaces]]`` on the beam nodes and ``[aero]``). The beam inputs carry the beam
 FMU's output names (R_a, Psi, R_a_dot, Psi_dot, v_a, omega_a, quat, p_G) and the nodal
 loads its input names (F_a, M_a), so the two wire one to one. Start values of the inputs
@@ -17,9 +17,10 @@ from pythonfmu.enums import Fmi2Status
 
 from fmus.common.fmi import SharpSlave
 from fmus.uvlm import UVLM, Gust, UVLMInputs
+from fmus.uvlm.paraview import UVLMSeries
 from master.case import load_case
 
-CASE_FILE = "case.toml"
+CASE_FILE = "case.json"
 GUST_KINDS = {0: None, 1: "1-cos", 2: "sharp"}  # Integer parameter gust_kind -> Gust.kind
 
 # beam-state inputs: FMU name -> (UVLMInputs field, unit, description)
@@ -44,6 +45,7 @@ class UVLMSlave(SharpSlave):
 
     def declare(self):
         self.case = load_case(self.resource(CASE_FILE))
+        self._vtk = None  # (folder, UVLMSeries): file output, not FMU state
         case, aero, n = self.case, self.case.aero, self.case.structure.n_nodes
         type(self).step_size = aero.step_size(case.surfaces)  # DefaultExperiment: wake panel = chordwise panel
         gust = aero.gust or Gust(amplitude=0.0)
@@ -66,6 +68,10 @@ class UVLMSlave(SharpSlave):
                        description="convect the wake with the induced velocities (free) or the free stream")
         self.parameter("steady_start", aero.steady_start, type=bool,
                        description="start from the steady solution for the initial inputs (else from rest, no wake)")
+        self.parameter("vtk_dir", "", type=str,
+                       description="folder for ParaView files of the lattice and wake (lattice.pvd, wake.pvd); "
+                                   "empty: none")
+        self.parameter("vtk_every", 1, type=int, description="ParaView files every that many communication steps")
         for name, (_, unit, text) in NODAL_INPUTS.items():
             start = case.structure.R0_a if name == "R_a" else 0.0
             self.input(name, shape=(n, 3), unit=unit, start=start, description=text)
@@ -105,7 +111,20 @@ class UVLMSlave(SharpSlave):
         inputs = self.inputs()
         if self.library is None:
             self.library = self.start(self.params(), inputs)
+        if round(t / dt) == 0:
+            self.paraview(0)
         self.write(self.library.step(t, dt, inputs))
+        self.paraview(int(round((t + dt) / dt)))
+
+    def paraview(self, k):
+        """ParaView files of the current state (communication step ``k``) when k is a multiple of
+        vtk_every; a repeated (rolled-back) step rewrites its file and drops later ones."""
+        folder, every = str(self.io.vtk_dir.item()), int(self.io.vtk_every)
+        if folder and every > 0 and k % every == 0:
+            if self._vtk is None or self._vtk[0] != folder:
+                self._vtk = (folder, UVLMSeries(folder))
+            surface = np.repeat(np.arange(len(self.case.surfaces)), [s.M * s.N for s in self.case.surfaces])
+            self._vtk[1].add(k, self.library.state, surface)
 
     def start(self, params, inputs):
         """UVLM at rest (no wake) on the lattice of ``inputs``, or in its steady solution (steady_start)."""

@@ -3,11 +3,13 @@ coupling converges in a few passes; the loose (Jacobi) error against the strong-
 solution at the same dt shrinks at first order; results written row by row, kept on a
 failure. HALE free flight: a short run stays finite."""
 from pathlib import Path
+from xml.etree import ElementTree as ET
 
 import numpy as np
 import pytest
 
 from master.build import build_case
+from master.case import load_case
 from master.results import read_table
 from master.simulate import CoupledSystem, simulate
 from master.studies.common import RunError
@@ -53,6 +55,31 @@ def test_results_have_one_row_per_step_with_units(wing_tail, tmp_path):
     assert len(h["t"]) == r.n_steps + 1 == 5 and h["R_a"].shape == (5, 27 * 3)
     assert units["F_a"] == "N" and units["R_a"] == "m" and np.all(h["passes"][1:] == 1)
     assert len(list((tmp_path / "paraview").glob("beam_*.vtp"))) == 3 and r.files["paraview"].exists()
+
+
+def _vtp_counts(path):
+    """(points, polygons, {cell array: size}) of a .vtp file."""
+    piece = ET.parse(path).getroot().find("PolyData/Piece")
+    cells = {a.get("Name"): len(a.text.split()) for a in piece.find("CellData")}
+    return int(piece.get("NumberOfPoints")), int(piece.get("NumberOfPolys")), cells
+
+
+def test_paraview_series_of_lattice_and_wake(wing_tail, tmp_path):
+    """vtk_every = 2 over 4 steps: lattice and wake at steps 0, 2, 4 (the wake from step 2, one
+    row per step and surface); one quad per bound panel / wake ring with its circulation."""
+    r = simulate(WING_TAIL, tmp_path, fmu_dir=Path(wing_tail["beam"]).parent, t_end=0.02, vtk_every=2)
+    folder = tmp_path / "paraview"
+    assert sorted(p.name for p in folder.glob("lattice_*.vtp")) == [f"lattice_{k:05d}.vtp" for k in (0, 2, 4)]
+    assert sorted(p.name for p in folder.glob("wake_*.vtp")) == ["wake_00002.vtp", "wake_00004.vtp"]
+    surfaces = load_case(WING_TAIL).surfaces
+    panels = sum(s.M * s.N for s in surfaces)
+    corners = sum((s.M + 1) * (s.N + 1) for s in surfaces)
+    assert _vtp_counts(folder / "lattice_00004.vtp") == (corners, panels, {"Gamma_b": panels, "Gamma_b_dot": panels,
+                                                                             "surface": panels})
+    rings = sum(4 * s.N for s in surfaces)
+    assert _vtp_counts(folder / "wake_00004.vtp") == (sum(5 * (s.N + 1) for s in surfaces), rings, {"Gamma_w": rings})
+    listed = [d.get("file") for d in ET.parse(r.files["paraview_wake"]).getroot().iter("DataSet")]
+    assert listed == ["wake_00002.vtp", "wake_00004.vtp"]
 
 
 def test_failure_stops_the_run_and_keeps_the_rows(wing_tail, tmp_path):

@@ -20,6 +20,8 @@ def _start_text(type_: str, value) -> str:
         return repr(float(value))
     if type_ == "Boolean":
         return "true" if value else "false"
+    if type_ == "String":
+        return str(value)
     return str(int(value))
 
 

@@ -182,6 +182,12 @@ class SharpSlave(Fmi2Slave):
     def set_boolean(self, vrs, values):
         self._tables["Boolean"].buffer[vrs] = values
 
+    def get_string(self, vrs):
+        return [str(v) for v in self._tables["String"].buffer[vrs]]
+
+    def set_string(self, vrs, values):
+        self._tables["String"].buffer[vrs] = [str(v) for v in values]
+
     # ---- FMU state ------------------------------------------------------------------------
     def _get_fmu_state(self):
         return {"library": copy.deepcopy(self.library), "failure": self._failure,

@@ -12,8 +12,8 @@ import numpy as np
 
 from .units import base_exponents
 
-TYPES = {float: "Real", int: "Integer", bool: "Boolean"}
-DTYPES = {"Real": np.float64, "Integer": np.int32, "Boolean": np.bool_}
+TYPES = {float: "Real", int: "Integer", bool: "Boolean", str: "String"}
+DTYPES = {"Real": np.float64, "Integer": np.int32, "Boolean": np.bool_, "String": object}
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
@@ -39,6 +39,8 @@ class Declaration:
             if self.unit is None:
                 raise ValueError(f"variable {self.name!r}: a Real needs a unit (\"1\" if dimensionless)")
             base_exponents(self.unit)
+        if self.type == "String" and not (self.causality == "parameter" and self.shape == ()):
+            raise ValueError(f"variable {self.name!r}: String variables are scalar parameters")
         if self.causality != "output":
             start = np.broadcast_to(np.asarray(self.start, dtype=DTYPES[self.type]), self.shape)
             if self.type == "Real" and not np.all(np.isfinite(start)):
