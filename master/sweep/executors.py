@@ -9,6 +9,7 @@ a forked child does not inherit safely. An exception in ``func`` fails its point
 lost worker fails the points it took (a local pool is then broken: all its unfinished
 points fail); KeyboardInterrupt stops the sweep.
 """
+import multiprocessing
 import numbers
 import os
 import sys
@@ -19,7 +20,10 @@ _limits = []  # the threadpoolctl limits of this process, kept alive
 
 
 def limit_threads():
-    """One numba and BLAS/OpenMP thread in this process (a worker among several)."""
+    """One numba and BLAS/OpenMP thread in this process (a worker among several). Not in a
+    main process (a dask worker running as threads of it): its settings stay its own."""
+    if multiprocessing.parent_process() is None:
+        return
     os.environ.update(dict.fromkeys(THREAD_VARIABLES, "1"))  # libraries loaded later
     if "numba" in sys.modules:  # per thread (the one running the point); starts numba's thread pool
         sys.modules["numba"].set_num_threads(1)
