@@ -126,13 +126,18 @@ def collocation_points(X):
     return _bilinear(X, 0.75, 0.5)
 
 
+def vector_norm(x):
+    """Euclidean norm over the last axis, analytic (complex-step differentiable, as fmus.common.rotations)."""
+    return np.sqrt(np.sum(x * x, axis=-1))
+
+
 def panel_normals_and_areas(X):
     """Unit normals (M, N, 3), along tau_chord x tau_span, and areas (M, N) of a corner grid."""
     d1 = X[1:, 1:] - X[:-1, :-1]
     d2 = X[:-1, 1:] - X[1:, :-1]
     c = np.cross(d1, d2)
-    area2 = np.linalg.norm(c, axis=-1)
-    return c / np.where(area2 > 0, area2, 1.0)[..., None], 0.5 * area2
+    area2 = vector_norm(c)
+    return c / np.where(np.real(area2) > 0, area2, 1.0)[..., None], 0.5 * area2
 
 
 def surface_geometry(surface, inputs, R0_a):

@@ -23,6 +23,8 @@ angle between the panel and e_D. Positive Gamma gives force along n.
 """
 import numpy as np
 
+from fmus.uvlm.lattice import vector_norm
+
 
 def panel_frames(X, ring):
     """Tangents tau_i, tau_j (M, N, 3), db, dc (M, N), force points (M, N, 3) of a surface.
@@ -52,16 +54,18 @@ def _side_circulation(Gamma):
 def panel_forces(rho, n, area, tau_i, tau_j, db, dc, Gamma, Gamma_dot, Q, q_star, V_kin):
     """Force (M, N, 3) [N] on every ring, in the frame of the vector inputs (Eqs. 7-9, 35).
 
-    Gamma, Gamma_dot (M, N) [m^2/s, m^2/s^2]; Q, q_star, V_kin (M, N, 3) [m/s].
+    Gamma, Gamma_dot (M, N) [m^2/s, m^2/s^2]; Q, q_star, V_kin (M, N, 3) [m/s]. Analytic in
+    its arguments, so the linear model (linear.py) differentiates it by complex step.
     """
     dG_i = Gamma - np.concatenate([np.zeros((1, Gamma.shape[1])), Gamma[:-1]], axis=0)
     dG_j = _side_circulation(Gamma)
-    speed = np.linalg.norm(V_kin, axis=-1)
-    e_D = np.where(speed[..., None] > 0, V_kin / np.where(speed > 0, speed, 1.0)[..., None], 0.0)
+    speed = vector_norm(V_kin)
+    moving = np.real(speed) > 0
+    e_D = np.where(moving[..., None], V_kin / np.where(moving, speed, 1.0)[..., None], 0.0)
     sin_a = np.sum(n * e_D, axis=-1)
     normal_part = n - sin_a[..., None] * e_D
-    cos_a = np.linalg.norm(normal_part, axis=-1)
-    e_L = normal_part / np.where(cos_a > 0, cos_a, 1.0)[..., None]
+    cos_a = vector_norm(normal_part)
+    e_L = normal_part / np.where(np.real(cos_a) > 0, cos_a, 1.0)[..., None]
     Gamma_dot_up = np.concatenate([np.zeros((1, Gamma.shape[1])), Gamma_dot[:-1]], axis=0)
     unsteady = (0.75 * Gamma_dot + 0.25 * Gamma_dot_up) * area
     P = rho * (np.sum(Q * tau_i, axis=-1) * dG_i * db + np.sum(Q * tau_j, axis=-1) * dG_j * dc + unsteady)

@@ -67,6 +67,13 @@ def _circulation_rate(G1, G0, Gm1, h1, h0, second_order):
             + h1 / (h0 * (h1 + h0)) * Gm1)
 
 
+def _push_far_line(wakes, distance):
+    """Move the last corner line of every wake ``distance`` [m] behind the one before it (semi-infinite wake)."""
+    for w in wakes:
+        tail = w.X_G[-2] - w.X_G[-3] if w.X_G.shape[0] > 2 else w.X_G[-1] - w.X_G[0]
+        w.X_G[-1] = w.X_G[-2] + distance * tail / np.linalg.norm(tail, axis=-1, keepdims=True)
+
+
 class UVLM:
     """Unsteady vortex-lattice model of several lifting surfaces.
 
@@ -119,6 +126,14 @@ class UVLM:
         key = [g.ring_a for g in geometry]
         if self._lu_key is not None and all(np.array_equal(a, b) for a, b in zip(key, self._lu_key)):
             return self._lu
+        A_b = self.bound_influence_matrix(geometry)
+        with _BLAS.limit(limits=1, user_api="blas"):
+            self._lu = scipy.linalg.lu_factor(A_b, check_finite=False)
+        self._lu_key = [k.copy() for k in key]
+        return self._lu
+
+    def bound_influence_matrix(self, geometry):
+        """A_b of Eq. (2), (n_panels, n_panels), from the a-frame lattice of one SurfaceGeometry per surface."""
         P, n, A, B, col = [], [], [], [], []
         for g, off in zip(geometry, self._offsets[:-1]):
             normals, _ = panel_normals_and_areas(g.X_a)
@@ -126,13 +141,9 @@ class UVLM:
             n.append(normals.reshape(-1, 3))
             a, b, ring = kernels.ring_segments(g.ring_a)
             A.append(a), B.append(b), col.append(ring + off)
-        A_b = kernels.normal_influence_matrix(np.concatenate(P), np.concatenate(n), np.concatenate(A),
-                                              np.concatenate(B), np.concatenate(col),
-                                              self._offsets[-1], self.params.core_radius)
-        with _BLAS.limit(limits=1, user_api="blas"):
-            self._lu = scipy.linalg.lu_factor(A_b, check_finite=False)
-        self._lu_key = [k.copy() for k in key]
-        return self._lu
+        return kernels.normal_influence_matrix(np.concatenate(P), np.concatenate(n), np.concatenate(A),
+                                               np.concatenate(B), np.concatenate(col),
+                                               self._offsets[-1], self.params.core_radius)
 
     # -- velocities ---------------------------------------------------------------
     def _wake_corner_velocity(self, state):
@@ -183,7 +194,7 @@ class UVLM:
             w.shed(v * dt, g.ring_G[-1], G)
         geometry_solve = [interpolate_geometry(g0, g1, self.params.epsilon)
                           for g0, g1 in zip(old.geometry, geometry_new)]
-        velocities = self._collocation_velocities(new, geometry_solve)
+        velocities = self.collocation_velocities(new, geometry_solve)
         P, n, V_kin, u_w = velocities
         rhs = -np.sum(n * (V_kin + u_w), axis=-1)
         lu = self._lu_factors(geometry_solve)
@@ -198,8 +209,9 @@ class UVLM:
         self.state = new
         return outputs
 
-    def _collocation_velocities(self, state, geometry):
-        """Collocation points, normals, V_kin and wake-induced velocity (n_panels, 3), G."""
+    def collocation_velocities(self, state, geometry):
+        """Collocation points, normals, V_kin and wake-induced velocity (n_panels, 3), G, of the
+        solve lattice ``geometry`` with the kinematic velocities of ``state.geometry``."""
         P, V_kin = self._kinematic_velocity(geometry, state.geometry, state.t)
         n = np.concatenate([g.normal_area_G[0].reshape(-1, 3) for g in geometry])
         A, B, G = self._wake_segments(state.wakes)
@@ -210,6 +222,9 @@ class UVLM:
 
         Every wake strip carries the trailing-edge circulation; the last wake line is
         pushed far_factor x (lattice size) downstream so the wake acts as semi-infinite.
+        far_factor=None keeps it one row behind the previous one: the wake ends after
+        wake_rows rows as in ``step``, and the solution is the fixed point of ``step``
+        (prescribed wake, rigid lattice at rest).
         relax_iterations > 0 relaxes the wake corners into a free-wake shape (each line
         marched from the trailing edge with the local velocity, under-relaxed). Replaces
         the state (Gamma_b_dot = 0) and returns the outputs.
@@ -229,16 +244,15 @@ class UVLM:
         state = UVLMState(t=self.state.t, Gamma_b=np.zeros(self._offsets[-1]),
                           Gamma_b_dot=np.zeros(self._offsets[-1]), wakes=wakes, geometry=geometry)
         for iteration in range(relax_iterations + 1):
-            for w in wakes:
-                tail = w.X_G[-2] - w.X_G[-3] if w.X_G.shape[0] > 2 else w.X_G[-1] - w.X_G[0]
-                w.X_G[-1] = w.X_G[-2] + far_factor * size * tail / np.linalg.norm(tail, axis=-1, keepdims=True)
+            if far_factor is not None:
+                _push_far_line(wakes, far_factor * size)
             self._solve_steady_circulation(state, geometry)
             if iteration < relax_iterations:
                 V_w = self._wake_corner_velocity_free(state)
                 for w, v in zip(wakes, V_w):
                     marched = w.X_G[0] + dt * np.concatenate([np.zeros_like(v[:1]), np.cumsum(v[:-1], axis=0)])
                     w.X_G[:] = (1 - relaxation) * w.X_G + relaxation * marched
-        velocities = self._collocation_velocities(state, geometry)
+        velocities = self.collocation_velocities(state, geometry)
         self.state = state
         return self._outputs(state, geometry, inputs, velocities)
 
