@@ -1,0 +1,160 @@
+"""The coupled linear aeroelastic system x^{n+1} = A x^n + B u^{n+1} (Sec. IV.C, Eq. 41).
+
+A ``LinearBeam`` (structure + rigid body, Newmark) and a ``LinearUVLM`` (bound, wake and
+dGamma/dt states) about the same reference, closed through the beam -> lattice kinematics
+(T_beam, Eqs. 33-34) and the lattice -> node loads (Eqs. 35-36), and stepped monolithically:
+the aerodynamic loads of t^{n+1} act in the Newmark step to t^{n+1}.
+
+State ``x = [x_S, x_A]``: LinearBeam's ``[eta, eta_dot, (v_a, omega_a, theta_a), eta_ddot,
+(v_a_dot, omega_a_dot)]`` then LinearUVLM's ``[Gamma_b, Gamma_w, Gamma_b_dot, (Gamma_b_old)]``.
+Inputs ``u = [delta (controls) [rad], u_g_G (n_panels x 3) [m/s], extra beam inputs (thrust)]``.
+
+One step, with the wake shed explicitly (Eq. 6) and the bound circulation eliminated:
+
+    Gamma_w' = B_b Gamma_b + B_w Gamma_w
+    Gamma_b' = H_S x_S' - H_w Gamma_w' + H_u u'          (A_b^-1 of Eqs. 2-3)
+    y'       = H x_S' + r(Gamma_w', Gamma_b, Gamma_b_old) + Y_u u'    (loads, Eqs. 7-9, 35-36)
+    (E_S - G_y H) x_S' = F_S x_S + G_y (r + Y_u u') + G_e u_e'
+
+so a step costs one small dense solve (the structure) and the dense wake products. In free
+flight the attitude theta_a of frame a rotates the lattice in G (normal-wash through W_b)
+and turns the aerodynamic loads, fixed in G, in a.
+"""
+from functools import cached_property
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+from scipy.sparse.linalg import LinearOperator
+
+from fmus.common.rotations import quat_to_rotation, skew
+from fmus.common.validation import finite_array
+from fmus.uvlm.loads import panel_frames
+from fmus.uvlm.mapping import panel_loads_to_nodes
+
+
+def beam_to_lattice_fields(beam):
+    """Matrix (12 n + 6, n_S) from the beam state x_S to the beam-level UVLM inputs
+    ``[R_a, Psi, R_dot_a, Psi_dot (n x 3 each), v_a, omega_a]`` (zero rows for a clamped beam)."""
+    n = beam.system.model.n_nodes
+    cols = []
+    for e in np.eye(beam.n_states):
+        inc = beam.increments(e)
+        dq, dqd = inc[0], inc[1]
+        rigid = np.r_[inc[2], inc[3]] if len(inc) > 2 else np.zeros(6)
+        cols.append(np.r_[dq[:, :3].ravel(), dq[:, 3:].ravel(), dqd[:, :3].ravel(), dqd[:, 3:].ravel(), rigid])
+    return sp.csr_matrix(np.array(cols).T.reshape(12 * n + 6, beam.n_states))
+
+
+def attitude_lattice(aero):
+    """d zeta_G / d theta_a (n_zeta x 3): the lattice rotating with frame a,
+    ``delta X_G = C^{Ga} (theta_a x X_a)`` (Eq. 33)."""
+    C_Ga = quat_to_rotation(aero.inputs_ref.quat)
+    X_a = np.concatenate([g.X_a.reshape(-1, 3) for g in aero.geometry])
+    return np.concatenate([-C_Ga @ skew(x) for x in X_a])
+
+
+def attitude_loads(aero):
+    """d y / d theta_a (n_y x 3): loads fixed in G seen from a turned frame a,
+    ``delta F_a^panel = F_a^panel x theta_a``, mapped to the nodes (Eq. 36)."""
+    p, inputs = aero.params, aero.inputs_ref
+    C_Ga = quat_to_rotation(inputs.quat)
+    F_a = aero.reference.F_panel_G @ C_Ga
+    offsets = np.cumsum([0] + [s.M * s.N for s in p.surfaces])
+    cols = []
+    for e in np.eye(3):
+        F, M = np.zeros((p.n_nodes, 3)), np.zeros((p.n_nodes, 3))
+        for s, g, a, b in zip(p.surfaces, aero.geometry, offsets[:-1], offsets[1:]):
+            x_a = panel_frames(g.X_a, g.ring_a)[4]
+            panel_loads_to_nodes(np.asarray(s.node_indices), x_a, np.cross(F_a[a:b], e).reshape(s.M, s.N, 3),
+                                 inputs.R_a, F, M)
+        cols.append(np.r_[F.ravel(), M.ravel()])
+    return np.array(cols).T
+
+
+class AeroelasticSystem:
+    """Monolithic discrete-time linear model of ``beam`` (LinearBeam) and ``aero`` (LinearUVLM)
+    with the same dt; see the module docstring for states, inputs and the step."""
+
+    def __init__(self, beam, aero):
+        if not np.isclose(beam.dt, aero.dt, rtol=1e-12):
+            raise ValueError(f"dt: the beam's {beam.dt} s and the uvlm's {aero.dt} s differ")
+        n = beam.system.model.n_nodes
+        if aero.params.n_nodes != n:
+            raise ValueError(f"the uvlm has {aero.params.n_nodes} nodes, the beam {n}")
+        self.beam, self.aero, self.dt = beam, aero, beam.dt
+        self.n_S, self.n_A = beam.n_states, aero.n_x
+        n_y, k, nb = aero.n_y, aero.params.n_controls, aero.n_b
+        self.n_u = k + 3 * nb + beam.n_inputs - n_y
+        T = aero.T_beam.tocsc()
+        L = T[:, :12 * n + 6] @ beam_to_lattice_fields(beam)               # u_A from x_S
+        T_u = T[:, 12 * n + 6:]                                               # u_A from [delta, u_g]
+        Y = np.zeros((n_y, self.n_S))
+        if beam.system.free_flight:
+            th = beam.slices["theta_a"]
+            Z = sp.vstack([sp.csr_matrix(attitude_lattice(aero)), sp.csr_matrix((aero.n_u - aero.n_zeta, 3))])
+            L = L + Z @ _selector(th, self.n_S)
+            Y[:, th] = attitude_loads(aero)
+        c1, c0, cm1 = aero.rate
+        i_b, i_w = slice(0, nb), slice(nb, nb + aero.n_w)
+        i_d = slice(nb + aero.n_w, 2 * nb + aero.n_w)
+        C_bd = aero.C[:, i_b] + c1 * aero.C[:, i_d]
+        solve = lambda rhs: sla.lu_solve(aero.lu, rhs, check_finite=False)  # noqa: E731
+        self.H_S = solve((aero.W @ L).toarray())
+        self.H_w = solve(aero.A_w)
+        self.H_u = solve((aero.W @ T_u).toarray())
+        H = C_bd @ self.H_S + (aero.D @ L).toarray() + Y
+        self.K_w = aero.C[:, i_w] - C_bd @ self.H_w
+        self.C_d = aero.C[:, i_d]
+        self.Y_u = C_bd @ self.H_u + (aero.D @ T_u).toarray()
+        G = beam.G.tocsc()
+        self.G_y, self.G_e = G[:, :n_y], G[:, n_y:]
+        self._S_lu = sla.lu_factor(beam.E.toarray() - self.G_y @ H)
+        self._rate = (c1, c0, cm1)
+        self._second_order = aero.params.second_order_Gamma_dot
+
+    @property
+    def n_states(self):
+        return self.n_S + self.n_A
+
+    def _split(self, x):
+        a, nb, nw = self.aero, self.aero.n_b, self.aero.n_w
+        xA = x[self.n_S:]
+        G_old = xA[2 * nb + nw:] if self._second_order else np.zeros(nb)
+        return x[:self.n_S], xA[:nb], xA[nb:nb + nw], G_old
+
+    def _step(self, x, u):
+        x_S, G_b, G_w, G_old = self._split(x)
+        k, nb = self.aero.params.n_controls, self.aero.n_b
+        u_A, u_e = u[:k + 3 * nb], u[k + 3 * nb:]
+        c1, c0, cm1 = self._rate
+        G_w1 = self.aero.B_b @ G_b + self.aero.B_w @ G_w
+        past = c0 * G_b + cm1 * G_old
+        r = self.K_w @ G_w1 + self.C_d @ past + self.Y_u @ u_A
+        x_S1 = sla.lu_solve(self._S_lu, self.beam.F @ x_S + self.G_y @ r + self.G_e @ u_e, check_finite=False)
+        G_b1 = self.H_S @ x_S1 - self.H_w @ G_w1 + self.H_u @ u_A
+        parts = [x_S1, G_b1, G_w1, c1 * G_b1 + past] + ([G_b] if self._second_order else [])
+        return np.concatenate(parts)
+
+    def step(self, x, u=None):
+        """x^{n+1} from x^n and the inputs u^{n+1} (None: zero)."""
+        x = finite_array("x", x, (self.n_states,))
+        u = np.zeros(self.n_u) if u is None else finite_array("u", u, (self.n_u,))
+        return self._step(x, u)
+
+    @cached_property
+    def operator(self):
+        """A as a LinearOperator (one step with u = 0 per product)."""
+        zero = np.zeros(self.n_u)
+        return LinearOperator((self.n_states, self.n_states), matvec=lambda x: self._step(np.ravel(x), zero),
+                              dtype=float)
+
+    def dense(self):
+        """A as a dense matrix (small models only: n_states products)."""
+        return np.column_stack([self.operator.matvec(e) for e in np.eye(self.n_states)])
+
+
+def _selector(sl, n):
+    """Sparse (len, n) matrix picking the slice ``sl`` of a vector of size n."""
+    idx = np.arange(sl.start, sl.stop)
+    return sp.csr_matrix((np.ones(idx.size), (np.arange(idx.size), idx)), shape=(idx.size, n))
