@@ -1,0 +1,155 @@
+"""Linear models of the free-flying aircraft about the references of Figure 10 (Sec. V.C).
+
+``reference(case, variant, V, sigma)`` gives the AircraftReference at speed V [m/s]:
+
+* ``"undeformed"``: not trimmed; the undeformed structure, frame a at rest, a prescribed
+  angle of attack (0.01 deg, as for the Goland wing) in the free stream; loads: gravity and
+  the steady aerodynamic loads of the undeformed lattice, thrust 0;
+* ``"linear"`` / ``"nonlinear"``: master.trim with the linear (K_0 u = f) or the nonlinear
+  structure at V; the reference is the deformed BeamState it gives, frame a pitched by the
+  trim alpha against the horizontal free stream (v_a = omega_a = 0), under the loads in
+  equilibrium there (gravity, thrust T per engine, the trim's aerodynamic loads dead in a),
+  controls at the trim delta.
+
+``aircraft_model(case, ref)`` is the coupled AeroelasticSystem about it (Eq. 41: structure,
+rigid body v_a, omega_a, theta_a, aerodynamics), ``Aircraft(case, variant, sigma)`` the
+callable V -> AeroelasticSystem of a flutter search, re-trimming at every speed (warm started
+from the nearest speed already trimmed) and keeping the trims. ``rigid_fraction`` tells
+rigid-body modes from elastic ones by their kinetic energy.
+"""
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from fmus.beam.state import BeamState
+from fmus.uvlm import UVLMInputs
+from master.aeroelastic import aero_loads_a, case_uvlm, with_aero
+from master.linear.build import flight_params, linearise
+from master.linear.flutter import modes
+from master.trim import TrimProblem, trim
+
+VARIANTS = ("undeformed", "linear", "nonlinear")
+ALPHA_UNDEFORMED = np.radians(0.01)  # rad, prescribed angle of attack of the untrimmed reference
+
+
+@dataclass(frozen=True)
+class AircraftReference:
+    """Reference of the linearisation: ``state`` (BeamState), ``loads`` (BeamLoads, aero in
+    dead_a), ``delta`` control deflections [rad], ``params`` UVLMParams at V, ``dt`` [s];
+    ``trim``: the TrimResult (None for the undeformed reference)."""
+    variant: str
+    V: float
+    sigma: float
+    state: BeamState
+    loads: object
+    delta: np.ndarray
+    params: object
+    dt: float
+    trim: object = None
+
+
+def case_at(case, V):
+    """The case flying at V_inf = V [m/s] (ValueError unless finite and > 0)."""
+    if not (np.isfinite(V) and V > 0):
+        raise ValueError(f"V: expected a finite speed > 0 m/s, got {V}")
+    return replace(case, aero=replace(case.aero, V_inf=float(V)))
+
+
+def _check(case, variant, sigma):
+    if variant not in VARIANTS:
+        raise ValueError(f"variant: expected one of {VARIANTS}, got {variant!r}")
+    if not case.boundary.free_flight:
+        raise ValueError(f"{case.name}: the aircraft models need a free-flight case (boundary.kind = 'free')")
+    if not (np.isfinite(sigma) and sigma > 0):
+        raise ValueError(f"sigma: expected a stiffness scale > 0, got {sigma}")
+
+
+def undeformed_reference(case, V, sigma, alpha=ALPHA_UNDEFORMED):
+    """Reference (1): undeformed, at rest, angle of attack ``alpha`` [rad] in the free stream."""
+    case = case_at(case, V)
+    params, dt = flight_params(case, V, None, alpha)
+    uvlm, _ = case_uvlm(case, V_inf=params.V_inf, alpha=alpha)
+    steady = uvlm.solve_steady(UVLMInputs.at_rest(params), dt, far_factor=None)  # the linear UVLM's wake
+    state = BeamState.reference(case.beam_model(sigma))
+    loads = with_aero(case.beam_loads(thrust=[0.0] * len(case.engines)), aero_loads_a(steady))
+    return AircraftReference("undeformed", float(V), float(sigma), state, loads, np.zeros(params.n_controls),
+                             params, dt)
+
+
+def trim_reference(case, V, sigma, linear, x0=None, problem=None):
+    """Reference (2) (``linear``) or (3): the trim at V [m/s] from x0 = (alpha, delta, T)
+    (TrimError if none); ``problem``: a TrimProblem of ``case_at(case, V)`` to reuse."""
+    case = case_at(case, V)
+    problem = problem or TrimProblem(case, sigma, case.study.trim, case.study.static_aeroelastic)
+    res = trim(problem, linear=linear, x0=x0)
+    params, dt = flight_params(case, V, None, 0.0)  # horizontal free stream, frame a pitched by alpha
+    loads = with_aero(case.beam_loads(thrust=[res.T] * len(case.engines)), aero_loads_a(res.aero))
+    delta = np.zeros(params.n_controls)
+    delta[problem.control] = res.delta
+    return AircraftReference("linear" if linear else "nonlinear", float(V), float(sigma), res.state, loads, delta,
+                             params, dt, res)
+
+
+def reference(case, variant, V, sigma, x0=None):
+    """AircraftReference of ``variant`` (one of VARIANTS) at V [m/s], stiffness scale ``sigma``."""
+    _check(case, variant, sigma)
+    if variant == "undeformed":
+        return undeformed_reference(case, V, sigma)
+    return trim_reference(case, V, sigma, variant == "linear", x0)
+
+
+def aircraft_model(case, ref):
+    """Coupled AeroelasticSystem of the free aircraft about ``ref`` (master.linear.build.linearise)."""
+    return linearise(case, ref.state, ref.loads, ref.params, ref.delta, ref.dt, sigma=ref.sigma)
+
+
+class Aircraft:
+    """``model_at(V)`` of flutter_search for ``variant`` at stiffness scale ``sigma``: the
+    reference at V (re-trimmed from the trim of the nearest speed done), linearised;
+    ``references``: {V: AircraftReference}; ``attempted``: the last speed asked for (the one a
+    TrimError comes from)."""
+
+    def __init__(self, case, variant, sigma):
+        _check(case, variant, sigma)
+        self.case, self.variant, self.sigma = case, variant, float(sigma)
+        self.references, self.attempted = {}, None
+
+    def reference(self, V):
+        self.attempted = float(V)
+        trims = {v: r.trim for v, r in self.references.items() if r.trim is not None}
+        x0 = None
+        if trims:
+            t = trims[min(trims, key=lambda v: abs(v - V))]
+            x0 = (t.alpha, t.delta, t.T)
+        ref = reference(self.case, self.variant, V, self.sigma, x0)
+        self.references[float(V)] = ref
+        return ref
+
+    def __call__(self, V):
+        return aircraft_model(self.case, self.reference(V))
+
+
+def rigid_fraction(system, vectors):
+    """Share of each mode's kinetic energy in the rigid-body velocities v_a, omega_a (Eq. 32's
+    M on w = [eta_dot, v_a, omega_a]); 1 for a mode without velocity (heading, attitude only)."""
+    beam = system.beam
+    start, n_dof = beam.slices["eta_dot"].start, beam.system.n_dof
+    w = vectors[start:start + n_dof]
+    w_r = w.copy()
+    w_r[:beam.slices["eta"].stop] = 0.0
+    M = beam.M
+    total = np.real(np.sum(w.conj() * (M @ w), axis=0))
+    rigid = np.real(np.sum(w_r.conj() * (M @ w_r), axis=0))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(total > 1e-14 * np.abs(w).max(axis=0) ** 2, np.clip(rigid / total, 0, 1), 1.0)
+
+
+def flight_modes(system, k=30):
+    """(Modes with eigenvectors, rigid_fraction of each) of a free aircraft's AeroelasticSystem."""
+    m = modes(system, k, vectors=True)
+    return m, rigid_fraction(system, m.vectors)
+
+
+def phugoid_lanchester(V, g=9.80665):
+    """Lanchester's phugoid frequency sqrt(2) g / V [rad/s] (no drag, lift ~ V^2, pitch held)."""
+    return np.sqrt(2.0) * g / V

@@ -1,0 +1,104 @@
+"""Linear stability of the free-flying HALE (master.linear.aircraft, Sec. V.C, Figure 10):
+rigid-body modes about the trim, phugoid, stiff references, Figure 10 ordering (slow), bad input."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fmus.beam.linear import LinearBeam
+from master.case import load_case
+from master.linear.aircraft import (Aircraft, aircraft_model, case_at, flight_modes, phugoid_lanchester, reference,
+                                    rigid_fraction)
+from master.linear.flutter import flutter_search
+
+ROOT = Path(__file__).resolve().parents[2]
+HALE = load_case(ROOT / "cases" / "hale.toml")
+STIFF = 1e-5
+
+
+@pytest.fixture(scope="module")
+def trimmed():
+    """sigma = 1e-5, nonlinear trim at 25 m/s: reference, coupled model, modes and rigid shares."""
+    ref = reference(HALE, "nonlinear", 25.0, STIFF)
+    system = aircraft_model(HALE, ref)
+    m, rigid = flight_modes(system, 30)
+    return ref, system, m, rigid
+
+
+def _near_zero(m, radius=1.0):
+    return np.flatnonzero(np.abs(m.s) < radius)
+
+
+def test_rigid_body_modes_near_zero(trimmed):
+    """|s| < 1 rad/s: spiral and heading (real), phugoid and dutch roll (pairs) = 6 of the 9
+    rigid-body eigenvalues (v_a, omega_a, theta_a); all rigid-body motion."""
+    _, _, m, rigid = trimmed
+    near = _near_zero(m)
+    real = [i for i in near if m.omega[i] < 1e-6]
+    pairs = [i for i in near if m.omega[i] >= 1e-6]
+    assert len(real) == 2 and len(pairs) == 2, m.s[near]
+    assert np.all(rigid[near] > 0.99)
+    assert min(abs(m.s[i].real) for i in real) < 0.01  # heading: neutral
+    # the rest (roll, short period) are heavily damped real modes of the rigid body
+    assert np.sum((m.omega < 1e-6) & (m.s.real < -1.0) & (rigid > 0.99)) >= 2
+
+
+def _longitudinal(system, vector):
+    """Share of |v_a, omega_a, theta_a| of a mode in the plane of symmetry (v_x, v_z, omega_y, theta_y)."""
+    sl = system.beam.slices
+    r = np.abs(np.r_[vector[sl["v_a"]], vector[sl["omega_a"]], vector[sl["theta_a"]]])
+    lon = r[[0, 2, 4, 7]]
+    return np.linalg.norm(lon) / np.linalg.norm(r)
+
+
+def test_phugoid(trimmed):
+    """The lightly damped longitudinal pair: period within 35 % of Lanchester's sqrt(2) g / V
+    (measured: 0.4175 rad/s, period 15.0 s, vs 0.555 rad/s, 11.3 s), |Re s| < 0.01 1/s; the
+    other near-zero pair (dutch roll) is lateral."""
+    _, system, m, _ = trimmed
+    pairs = [i for i in _near_zero(m) if m.omega[i] >= 1e-6]
+    lon = [i for i in pairs if _longitudinal(system, m.vectors[:, i]) > 0.99]
+    lat = [i for i in pairs if _longitudinal(system, m.vectors[:, i]) < 0.01]
+    assert len(lon) == 1 and len(lat) == 1
+    s_p = m.s[lon[0]]
+    assert abs(s_p.real) < 0.01
+    assert s_p.imag == pytest.approx(phugoid_lanchester(25.0), rel=0.35)
+
+
+def test_stiff_wing_undeformed_and_trimmed_elastic_modes_agree(trimmed):
+    """sigma = 1e-5: the trimmed wing hardly deforms, so the structure about the trim (in
+    vacuo, its loads) has the elastic frequencies of the undeformed one (dt small: no aliasing)."""
+    ref_t = trimmed[0]
+    ref_u = reference(HALE, "undeformed", 25.0, STIFF)
+    system = trimmed[1].beam.system
+    freqs = []
+    for ref in (ref_u, ref_t):
+        s = LinearBeam(system, ref.state, ref.loads, 1e-5).continuous_eigenvalues()
+        w = np.sort(np.abs(s.imag[s.imag > 1.0]))
+        freqs.append(w[:12])
+    assert freqs[0][0] > 100.0  # stiff: elastic modes far above the rigid-body ones
+    np.testing.assert_allclose(freqs[1], freqs[0], rtol=1e-3)
+    assert rigid_fraction(trimmed[1], trimmed[2].vectors).shape == trimmed[2].s.shape
+
+
+@pytest.mark.slow
+def test_figure10_ordering_at_sigma_03():
+    """sigma = 0.3: the undeformed reference over-predicts the flutter speed; the two trims agree
+    (tip deflection ~12 %)."""
+    speeds = [25.0, 30.0, 36.0, 43.2, 51.8, 62.2, 74.6, 89.6]
+    r = {v: flutter_search(Aircraft(HALE, v, 0.3), speeds, omega_min=1.0, xtol=0.01) for v in
+         ("undeformed", "linear", "nonlinear")}
+    assert all(x.V_f is not None for x in r.values())
+    assert r["undeformed"].V_f > 1.1 * r["nonlinear"].V_f
+    assert r["linear"].V_f == pytest.approx(r["nonlinear"].V_f, rel=0.1)
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="variant"):
+        reference(HALE, "deformed", 25.0, 0.1)
+    with pytest.raises(ValueError, match="sigma"):
+        Aircraft(HALE, "linear", -1.0)
+    with pytest.raises(ValueError, match="V"):
+        case_at(HALE, 0.0)
+    with pytest.raises(ValueError, match="free-flight"):
+        reference(load_case(ROOT / "cases" / "goland.toml"), "undeformed", 100.0, 1.0)
