@@ -112,6 +112,24 @@ def _trim_arguments(p):
                    "R_a, Psi, sigma (what sharpfmu simulate --trim starts from)")
 
 
+def _flutter(args):
+    from master.case import load_case
+    from master.run import run_case
+    if load_case(args.case).study.flutter is None:
+        raise RunError(f"{args.case}: no [study.flutter] table (docs/case-file.md)")
+    result = run_case(args.case, args.out or f"results/{Path(args.case).stem}", sigma=args.sigma, quiet=True,
+                      plots=not args.no_plots, kinds=("flutter",))
+    for label, path in result.files.items():
+        print(f"{label}: {path}")
+
+
+def _flutter_arguments(p):
+    p.add_argument("case", help="clamped case file with a [study.flutter] table (docs/case-file.md)")
+    p.add_argument("--out", default=None, help="results folder (created if missing; default results/CASE)")
+    p.add_argument("--sigma", type=float, default=None, help="stiffness scale (default: the case's)")
+    p.add_argument("--no-plots", action="store_true", help="write result files only")
+
+
 # verb -> (help, add arguments, run)
 COMMANDS = {
     "build": ("build the FMUs of a case (beam, uvlm, flightdyn) and its SSP file", _build_arguments, _build),
@@ -120,6 +138,8 @@ COMMANDS = {
     "simulate": ("run the case's FMUs coupled in the time domain (loose or strong coupling); results, "
                  "plots and ParaView files to a folder", _simulate_arguments, _simulate),
     "trim": ("trim a free-flying case in steady level flight (alpha, elevator, thrust)", _trim_arguments, _trim),
+    "flutter": ("flutter speed and frequency of a clamped case (linear stability over its [study.flutter] "
+                "speeds); V-g / V-f plot, mode table, ParaView flutter mode", _flutter_arguments, _flutter),
 }
 
 

@@ -9,12 +9,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from master.case import load_case
-from master.studies import dynamic, modal, simulate, static, static_aeroelastic, trim
+from master.studies import dynamic, flutter, modal, simulate, static, static_aeroelastic, trim
 from master.studies.common import Run, RunError
 
 # study kind -> function(run: Run) that runs it and adds its files to run.files
 STUDIES = {"static": static.run, "modal": modal.run, "dynamic": dynamic.run, "simulate": simulate.run,
-           "static_aeroelastic": static_aeroelastic.run, "trim": trim.run}
+           "static_aeroelastic": static_aeroelastic.run, "trim": trim.run, "flutter": flutter.run}
 
 
 @dataclass
@@ -36,17 +36,20 @@ def tip_node(case, tip=None):
     return case.loads[0].node if case.loads else case.structure.n_nodes - 1
 
 
-def run_case(path, out, sigma=None, tip=None, t_end=None, quiet=True, plots=True, workers=None, scheduler=None):
+def run_case(path, out, sigma=None, tip=None, t_end=None, quiet=True, plots=True, workers=None, scheduler=None,
+             kinds=None):
     """Run the study of the case file ``path``; results, plots in folder ``out`` (created).
 
     ``sigma``: stiffness scale (default: the case's); ``tip``: node reference for R_tip;
     ``t_end`` [s]: overrides study.dynamic.t_end; ``quiet``: no progress bar; ``workers``
     (local processes), ``scheduler`` (dask address): where sweep points run, overriding
-    study.workers and study.scheduler. Raises CaseError (bad case) or RunError (bad option,
+    study.workers and study.scheduler; ``kinds``: the study kinds to run (default study.run).
+    Raises CaseError (bad case) or RunError (bad option,
     a study failed; its files so far are kept).
     """
     case = load_case(path)
-    if not case.study.run:
+    kinds = case.study.run if kinds is None else tuple(kinds)
+    if not kinds:
         raise RunError(f"{path}: study.run is empty, nothing to run")
     if workers is not None and workers < 1:
         raise RunError(f"workers: must be >= 1, got {workers}")
@@ -58,7 +61,7 @@ def run_case(path, out, sigma=None, tip=None, t_end=None, quiet=True, plots=True
             workers=case.study.workers if workers is None else workers,
             scheduler=case.study.scheduler if scheduler is None else scheduler)
     result = RunResult(r)
-    for kind in case.study.run:
+    for kind in kinds:
         t0 = time.perf_counter()
         STUDIES[kind](r)
         result.wall_time[kind] = time.perf_counter() - t0

@@ -7,6 +7,7 @@ from fmus.beam.dynamic import NewmarkSettings
 from fmus.beam.static import NewtonSettings
 from master.aeroelastic import AeroelasticSettings
 from master.case.reader import CaseError
+from master.linear.flutter import FlutterSettings
 from master.trim import TrimSettings
 
 
@@ -106,7 +107,8 @@ class SimulateSettings:
 
 
 STUDY_KINDS = {"static": StaticSettings, "modal": ModalSettings, "dynamic": DynamicSettings,
-               "simulate": SimulateSettings, "static_aeroelastic": AeroelasticSettings, "trim": TrimSettings}
+               "simulate": SimulateSettings, "static_aeroelastic": AeroelasticSettings, "trim": TrimSettings,
+               "flutter": FlutterSettings}
 
 
 @dataclass(frozen=True)
@@ -122,6 +124,7 @@ class Study:
     static_aeroelastic: AeroelasticSettings = AeroelasticSettings()
     trim: TrimSettings = TrimSettings()
     simulate: SimulateSettings = SimulateSettings()
+    flutter: FlutterSettings | None = None
 
 
 def parse_study(root):
@@ -136,8 +139,9 @@ def parse_study(root):
             sub = t.table(kind)
             settings[kind] = cls.from_table(sub)
             sub.done()
-    if "dynamic" in run and "dynamic" not in settings:
-        raise CaseError(f"{t.key('dynamic')}: missing required table (study.run has 'dynamic')")
+    for kind in ("dynamic", "flutter"):
+        if kind in run and kind not in settings:
+            raise CaseError(f"{t.key(kind)}: missing required table (study.run has {kind!r})")
     workers = t.integer("workers", minimum=1) if t.has("workers") else None
     scheduler = t.string("scheduler") if t.has("scheduler") else None
     if scheduler is not None and not scheduler.strip():

@@ -14,7 +14,7 @@ import numpy as np
 from fmus.beam.assembly import BeamSystem
 from fmus.beam.linear import LinearBeam, thrust_input_loads
 from fmus.beam.state import BeamState
-from fmus.uvlm import UVLMInputs
+from fmus.uvlm import UVLM, UVLMInputs
 from fmus.uvlm.linear import LinearUVLM
 from master.aeroelastic import aero_loads_a, case_uvlm, solve_static_aeroelastic, uvlm_inputs, with_aero
 from master.linear.system import AeroelasticSystem
@@ -58,5 +58,6 @@ def clamped_reference(case, params, dt, sigma=None, deformed=False, settings=Non
         kwargs = {} if settings is None else {"settings": settings}
         sol = solve_static_aeroelastic(BeamSystem(model), uvlm, loads, state, delta, dt, **kwargs)
         return sol.state, sol.loads
-    steady = LinearUVLM(params, UVLMInputs.at_rest(params), dt).reference
+    at_rest = UVLMInputs.at_rest(params)
+    steady = UVLM(params, at_rest).solve_steady(at_rest, dt, far_factor=None)  # LinearUVLM's reference
     return state, with_aero(loads, aero_loads_a(steady))

@@ -6,8 +6,8 @@ lambda = 1, the wake's and the stiff structure's far from it), as continuous eig
 s = ln(lambda) / dt with frequency |Im s| and damping ratio -Re s / |s|.
 
 ``flutter_search(model_at, speeds)``: the growth rate g(V) = max Re s over the modes in a
-frequency band, on a speed grid; the first sign change is refined by Brent's method to the
-flutter speed, its mode's Im s is the flutter frequency.
+frequency band, on the whole speed grid (the V-g and V-f data); its first sign change is
+refined by Brent's method to the flutter speed, its mode's Im s is the flutter frequency.
 """
 from dataclasses import dataclass, field
 
@@ -16,10 +16,50 @@ from scipy.optimize import brentq
 from scipy.sparse.linalg import ArpackNoConvergence, eigs
 
 from fmus.beam.linear import to_continuous
+from fmus.uvlm.solver import _BLAS
 
 
 class StabilityError(RuntimeError):
     """The eigenvalue solver or the flutter search failed; the message says where."""
+
+
+REFERENCES = ("undeformed", "static")  # clamped cases: master.linear.build.clamped_reference
+
+
+@dataclass(frozen=True)
+class FlutterSettings:
+    """``[study.flutter]``: increasing ``speeds`` [m/s] of the sweep, the flight condition
+    (``rho`` [kg/m^3], ``alpha`` [rad]; None: the case's [aero]), the ``reference`` state
+    (undeformed, or the static aeroelastic equilibrium at each speed), ``modes`` eigenvalues
+    per speed, the frequency band [``omega_min``, ``omega_max``] rad/s whose growth rate
+    decides flutter, the relative speed ``tolerance`` of the refinement, and ``mode_shape``:
+    ParaView files of the flutter mode."""
+    speeds: tuple = ()
+    rho: float | None = None
+    alpha: float | None = None
+    reference: str = "undeformed"
+    modes: int = 8
+    omega_min: float = 1e-3
+    omega_max: float = float("inf")
+    tolerance: float = 1e-3
+    mode_shape: bool = True
+
+    @classmethod
+    def from_table(cls, t):
+        speeds = t.raw("speeds")
+        if (not isinstance(speeds, list) or len(speeds) < 2
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0 for v in speeds)
+                or any(b <= a for a, b in zip(speeds, speeds[1:]))):
+            raise t.error("speeds", f"expected at least two increasing speeds > 0 [m/s], got {speeds!r}")
+        optional = {k: t.real(k, positive=k == "rho", unit=u) if t.has(k) else None
+                    for k, u in (("rho", "kg/m3"), ("alpha", "rad"))}
+        return cls(speeds=tuple(float(v) for v in speeds), **optional,
+                   reference=t.string("reference", cls.reference, choices=REFERENCES),
+                   modes=t.integer("modes", cls.modes, minimum=2),
+                   omega_min=t.real("omega_min", cls.omega_min, nonnegative=True, unit="rad/s"),
+                   omega_max=t.real("omega_max", positive=True, unit="rad/s") if t.has("omega_max") else cls.omega_max,
+                   tolerance=t.real("tolerance", cls.tolerance, positive=True),
+                   mode_shape=t.boolean("mode_shape", cls.mode_shape))
 
 
 @dataclass(frozen=True)
@@ -50,12 +90,14 @@ class Modes:
         return float(self.s.real[k]), int(k)
 
 
-def modes(system, k=12, vectors=False, tol=1e-10):
-    """The ``k`` eigenvalues of the system's A with the largest real part, as Modes."""
+def modes(system, k=8, vectors=False, tol=1e-7):
+    """The ``k`` eigenvalues of the system's A with the largest real part, as Modes (one BLAS
+    thread: the products are small and a second thread only competes)."""
     k = min(k, system.n_states - 2)
     try:
-        out = eigs(system.operator, k=k, which="LR", tol=tol, return_eigenvectors=vectors,
-                   ncv=min(system.n_states, max(2 * k + 1, 40)))
+        with _BLAS.limit(limits=1, user_api="blas"):
+            out = eigs(system.operator, k=k, which="LR", tol=tol, return_eigenvectors=vectors,
+                       ncv=min(system.n_states, max(2 * k + 1, 30)))
     except ArpackNoConvergence as e:
         raise StabilityError(f"ARPACK: {len(e.eigenvalues)} of {k} eigenvalues converged "
                              f"({system.n_states} states)") from None
@@ -83,10 +125,11 @@ class FlutterResult:
         return np.array([m.growth(omega_min, omega_max)[0] for m in self.modes])
 
 
-def flutter_search(model_at, speeds, k=12, omega_min=1e-3, omega_max=np.inf, xtol=1e-3, log=None):
-    """Flutter of ``model_at(V)`` (an AeroelasticSystem at speed V) over increasing ``speeds``:
+def flutter_search(model_at, speeds, k=8, omega_min=1e-3, omega_max=np.inf, xtol=1e-3, on_speed=None):
+    """Flutter of ``model_at(V)`` (an AeroelasticSystem at speed V) over all increasing ``speeds``:
     growth rate over the modes in [omega_min, omega_max] rad/s, refined at its first sign
-    change to a relative speed tolerance ``xtol``. Returns a FlutterResult."""
+    change to a relative speed tolerance ``xtol``; ``on_speed(V, modes, growth, index)`` is
+    called after each speed's eigenvalues. Returns a FlutterResult."""
     speeds = np.asarray(speeds, float)
     if speeds.ndim != 1 or speeds.size < 2 or np.any(np.diff(speeds) <= 0) or np.any(speeds <= 0):
         raise ValueError(f"speeds: expected at least two increasing speeds > 0, got {speeds}")
@@ -95,8 +138,8 @@ def flutter_search(model_at, speeds, k=12, omega_min=1e-3, omega_max=np.inf, xto
     def at(V):
         m = modes(model_at(V), k)
         g, i = m.growth(omega_min, omega_max)
-        if log:
-            log(f"V = {V:.4g} m/s: max Re s = {g:+.4g} 1/s at {m.omega[i]:.4g} rad/s")
+        if on_speed:
+            on_speed(V, m, g, i)
         return m, g, i
 
     cache = {}
@@ -111,9 +154,8 @@ def flutter_search(model_at, speeds, k=12, omega_min=1e-3, omega_max=np.inf, xto
     for V_lo, V in zip(np.r_[np.nan, speeds[:-1]], speeds):
         g = g_of(V)
         result.speeds.append(float(V)), result.modes.append(cache[V][0])
-        if np.isfinite(V_lo) and cache[V_lo][1] < 0 <= g:
+        if result.V_f is None and np.isfinite(V_lo) and cache[V_lo][1] < 0 <= g:
             V_f = brentq(g_of, V_lo, V, xtol=xtol * V)
             m_f, _, i_f = cache[V_f]
             result.V_f, result.omega_f = float(V_f), float(m_f.omega[i_f])
-            break
     return result

@@ -95,16 +95,17 @@ class AeroelasticSystem:
             Z = sp.vstack([sp.csr_matrix(attitude_lattice(aero)), sp.csr_matrix((aero.n_u - aero.n_zeta, 3))])
             L = L + Z @ _selector(th, self.n_S)
             Y[:, th] = attitude_loads(aero)
+        self.L, self.T_u, self.Y = L.tocsr(), T_u.tocsr(), Y
         c1, c0, cm1 = aero.rate
         i_b, i_w = slice(0, nb), slice(nb, nb + aero.n_w)
         i_d = slice(nb + aero.n_w, 2 * nb + aero.n_w)
         C_bd = aero.C[:, i_b] + c1 * aero.C[:, i_d]
         solve = lambda rhs: sla.lu_solve(aero.lu, rhs, check_finite=False)  # noqa: E731
         self.H_S = solve((aero.W @ L).toarray())
-        self.H_w = solve(aero.A_w)
+        H_w = solve(aero.A_w)
         self.H_u = solve((aero.W @ T_u).toarray())
         H = C_bd @ self.H_S + (aero.D @ L).toarray() + Y
-        self.K_w = aero.C[:, i_w] - C_bd @ self.H_w
+        self.HK_w = np.vstack([-H_w, aero.C[:, i_w] - C_bd @ H_w])  # Gamma_w' -> [Gamma_b', y'] parts
         self.C_d = aero.C[:, i_d]
         self.Y_u = C_bd @ self.H_u + (aero.D @ T_u).toarray()
         G = beam.G.tocsc()
@@ -130,9 +131,10 @@ class AeroelasticSystem:
         c1, c0, cm1 = self._rate
         G_w1 = self.aero.B_b @ G_b + self.aero.B_w @ G_w
         past = c0 * G_b + cm1 * G_old
-        r = self.K_w @ G_w1 + self.C_d @ past + self.Y_u @ u_A
+        wake = self.HK_w @ G_w1
+        r = wake[nb:] + self.C_d @ past + self.Y_u @ u_A
         x_S1 = sla.lu_solve(self._S_lu, self.beam.F @ x_S + self.G_y @ r + self.G_e @ u_e, check_finite=False)
-        G_b1 = self.H_S @ x_S1 - self.H_w @ G_w1 + self.H_u @ u_A
+        G_b1 = self.H_S @ x_S1 + wake[:nb] + self.H_u @ u_A
         parts = [x_S1, G_b1, G_w1, c1 * G_b1 + past] + ([G_b] if self._second_order else [])
         return np.concatenate(parts)
 
@@ -141,6 +143,16 @@ class AeroelasticSystem:
         x = finite_array("x", x, (self.n_states,))
         u = np.zeros(self.n_u) if u is None else finite_array("u", u, (self.n_u,))
         return self._step(x, u)
+
+    def lattice_inputs(self, x, u=None):
+        """LinearUVLM inputs u_A = [zeta_G, zeta_dot_G, u_g_G] of a state x (and inputs u)."""
+        u = np.zeros(self.n_u) if u is None else u
+        k = self.aero.params.n_controls + 3 * self.aero.n_b
+        return self.L @ x[:self.n_S] + self.T_u @ u[:k]
+
+    def aero_loads(self, x, u=None):
+        """Nodal aerodynamic load increments y = [F_a, M_a] (6 n_nodes) at a state x and inputs u."""
+        return self.aero.C @ x[self.n_S:] + self.aero.D @ self.lattice_inputs(x, u) + self.Y @ x[:self.n_S]
 
     @cached_property
     def operator(self):

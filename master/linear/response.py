@@ -1,0 +1,156 @@
+"""Time response of the coupled linear aeroelastic system (Sec. IV.C, Eq. 41).
+
+``input_history(system, t, controls, gust, thrust)`` builds the inputs u^n at the times t^n
+(the end of each step, as the FMUs take them): control deflections from a flightdyn
+``Commands`` schedule (fmus/flightdyn/schedules.py: step, ramp, the (1-cos) doublet of
+Fig. 11a), the gust velocity of a ``Gust`` (fmus/uvlm/gust.py, averaged over each panel of the
+frozen reference lattice, as the nonlinear UVLM does on its current one), engine thrust
+from a second ``Commands``. ``respond(system, u, x0, out)`` propagates x^{n+1} = A x^n +
+B u^{n+1} (``AeroelasticSystem.step``) and maps every state to the outputs named as in the
+co-simulation's results (master/simulate.py):
+
+* beam: R_a, Psi, R_a_dot, Psi_dot (n x 3) = reference + ``LinearBeam.increments``;
+* free flight: v_a, omega_a, theta_a (small rotation of frame a, in a) and, through the
+  linearised C^{Ga} = C^{Ga}_0 (I + theta_a~) (Eq. 29), v_G = C^{Ga} v_a, omega_G = C^{Ga} omega_a;
+* aerodynamics: the nodal loads F_a, M_a (Eq. 36) = reference + ``y = C x_A + D u_A`` of
+  LinearUVLM, its lattice inputs u_A from the beam states (T_beam, Eqs. 33-34) and, in free
+  flight, the loads fixed in G turned by theta_a;
+
+as values (reference + increment), written row by row to ``out``.csv/.h5 (master.results.History).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from fmus.common.rotations import quat_to_rotation
+from fmus.common.validation import finite_array
+from fmus.uvlm.gust import gust_panel_velocity_G
+from master.linear.system import attitude_lattice, attitude_loads, beam_to_lattice_fields
+from master.results import History
+
+
+def gust_velocity(system, gust, t):
+    """u_g_G (n_panels, 3) [m/s] of ``gust`` (fmus.uvlm Gust) at time t on the reference lattice."""
+    aero = system.aero
+    u_inf = aero.params.u_inf_G
+    return np.concatenate([gust_panel_velocity_G(gust, g.X_G, t, u_inf).reshape(-1, 3) for g in aero.geometry])
+
+
+def _schedule(name, commands, size, t):
+    """Increments (len(t), size) of a Commands schedule about its trim, or zeros (None)."""
+    if commands is None:
+        return np.zeros((len(t), size))
+    if commands.trim.shape != (size,):
+        raise ValueError(f"{name}: {commands.trim.size} channels, the system has {size}")
+    return np.array([commands.values(tk) - commands.trim for tk in t])
+
+
+def input_history(system, t, controls=None, gust=None, thrust=None):
+    """Inputs u^n (len(t), n_u) at the times ``t`` [s] (the ends of the steps): ``controls`` and
+    ``thrust``: fmus.flightdyn.schedules.Commands (increments about their trim, which must be the
+    reference's deflections [rad] / thrust [N]); ``gust``: fmus.uvlm Gust (None: no gust)."""
+    t = finite_array("t", t, (None,))
+    aero, k = system.aero, system.aero.params.n_controls
+    n_e = system.n_u - k - 3 * aero.n_b
+    if controls is not None and not np.allclose(controls.trim, aero.inputs_ref.delta, atol=1e-12):
+        raise ValueError(f"controls: trim {controls.trim} rad is not the reference deflection {aero.inputs_ref.delta}")
+    u_g = (np.zeros((len(t), 3 * aero.n_b)) if gust is None
+           else np.array([gust_velocity(system, gust, tk).ravel() for tk in t]))
+    return np.hstack([_schedule("controls", controls, k, t), u_g, _schedule("thrust", thrust, n_e, t)])
+
+
+class OutputMap:
+    """Physical outputs of a state x and input u of an AeroelasticSystem (module docstring)."""
+
+    def __init__(self, system):
+        beam, aero = system.beam, system.aero
+        self.system, self.free = system, beam.system.free_flight
+        n = beam.system.model.n_nodes
+        T = aero.T_beam.tocsc()
+        L = (T[:, :12 * n + 6] @ beam_to_lattice_fields(beam)).toarray()   # u_A from x_S (Eqs. 33-34)
+        Y = np.zeros((aero.n_y, system.n_S))
+        if self.free:
+            th = beam.slices["theta_a"]
+            L[:aero.n_zeta, th] += attitude_lattice(aero)
+            Y[:, th] = attitude_loads(aero)
+        self.Y_S = aero.D @ L + Y                                           # loads from x_S
+        self.Y_u = (aero.D @ T[:, 12 * n + 6:]).toarray()                    # loads from [delta, u_g]
+        ref = aero.inputs_ref
+        self.C_Ga = quat_to_rotation(ref.quat)
+        self.reference = {"R_a": ref.R_a, "Psi": ref.Psi, "R_a_dot": ref.R_dot_a, "Psi_dot": ref.Psi_dot,
+                          "F_a": aero.reference.F_a, "M_a": aero.reference.M_a, "delta": ref.delta}
+        if self.free:
+            self.reference.update(v_a=ref.v_a, omega_a=ref.omega_a, theta_a=np.zeros(3))
+
+    def columns(self):
+        """(name, unit, shape) of the outputs, as History takes them."""
+        n, k = self.system.beam.system.model.n_nodes, self.system.aero.params.n_controls
+        cols = [("t", "s", 1)] + ([("delta", "rad", k)] if k else [])
+        cols += [(name, unit, (n, 3)) for name, unit in (("R_a", "m"), ("Psi", "rad"), ("R_a_dot", "m/s"),
+                                                         ("Psi_dot", "rad/s"))]
+        if self.free:
+            cols += [(name, unit, 3) for name, unit in (("v_a", "m/s"), ("omega_a", "rad/s"), ("theta_a", "rad"),
+                                                        ("v_G", "m/s"), ("omega_G", "rad/s"))]
+        return cols + [("F_a", "N", (n, 3)), ("M_a", "N.m", (n, 3))]
+
+    def __call__(self, x, u):
+        """{name: value} (reference + increment) of state x and inputs u (without t)."""
+        s = self.system
+        k, nb = s.aero.params.n_controls, s.aero.n_b
+        x_S, x_A, u_A = x[:s.n_S], x[s.n_S:], u[:k + 3 * nb]
+        inc = s.beam.increments(x_S)
+        d = {"R_a": inc[0][:, :3], "Psi": inc[0][:, 3:], "R_a_dot": inc[1][:, :3], "Psi_dot": inc[1][:, 3:],
+             "delta": u[:k]}
+        y = s.aero.C @ x_A + self.Y_S @ x_S + self.Y_u @ u_A
+        n_y = y.size // 2
+        d.update(F_a=y[:n_y].reshape(-1, 3), M_a=y[n_y:].reshape(-1, 3))
+        if self.free:
+            d.update(v_a=inc[2], omega_a=inc[3], theta_a=inc[4])
+        out = {name: self.reference[name] + value for name, value in d.items()}
+        if self.free:  # C^{Ga} = C^{Ga}_0 (I + theta_a~) to first order (Eq. 29)
+            for name in ("v", "omega"):
+                ref = self.reference[f"{name}_a"]
+                out[f"{name}_G"] = self.C_Ga @ (out[f"{name}_a"] + np.cross(d["theta_a"], ref))
+        return out
+
+
+@dataclass
+class LinearResponse:
+    """Times t [s] (n_t,), outputs {name: array (n_t, ...)} (reference + increment, OutputMap),
+    the reference values {name: array}, the final state x and the files written {label: Path}."""
+    t: np.ndarray
+    values: dict
+    reference: dict
+    x: np.ndarray
+    files: dict
+
+    def increment(self, name):
+        """values[name] minus its reference (n_t, ...)."""
+        return self.values[name] - self.reference[name]
+
+
+def respond(system, u, x0=None, t0=0.0, out=None):
+    """Propagate ``system`` (AeroelasticSystem) from x0 (None: the reference, x = 0) at t0 [s]
+    through the inputs ``u`` (n_steps, n_u) (u[n] applied in the step to t0 + (n+1) dt); rows
+    t0 ... t0 + n_steps dt written to ``out``.csv (and .h5) when given. Returns a LinearResponse."""
+    u = finite_array("u", u, (None, system.n_u))
+    x = np.zeros(system.n_states) if x0 is None else finite_array("x0", x0, (system.n_states,))
+    outputs = OutputMap(system)
+    columns = outputs.columns()
+    rows = {name: [] for name, _, _ in columns}
+    history = History(out, columns) if out is not None else None
+    try:
+        for n in range(len(u) + 1):
+            if n:
+                x = system.step(x, u[n - 1])
+            row = dict(outputs(x, u[n - 1] if n else np.zeros(system.n_u)), t=t0 + n * system.dt)
+            for name in rows:
+                rows[name].append(row[name])
+            if history:
+                history.write(row)
+    finally:
+        if history:
+            history.close()
+    files = {p.suffix[1:]: p for p in history.paths} if history else {}
+    values = {name: np.array(v) for name, v in rows.items()}
+    return LinearResponse(values.pop("t"), values, outputs.reference, x, files)
