@@ -17,10 +17,14 @@ co-simulation's results (master/simulate.py):
   flight, the loads fixed in G turned by theta_a;
 
 as values (reference + increment), written row by row to ``out``.csv/.h5 (master.results.History).
+``envelope_rate(t, y)`` measures the growth rate and frequency of an oscillation from its
+successive peaks: for one dominant mode e^{st}, Re s and Im s.
 """
 from dataclasses import dataclass
 
 import numpy as np
+
+from scipy.signal import find_peaks
 
 from fmus.common.rotations import quat_to_rotation
 from fmus.common.validation import finite_array
@@ -154,3 +158,20 @@ def respond(system, u, x0=None, t0=0.0, out=None):
     files = {p.suffix[1:]: p for p in history.paths} if history else {}
     values = {name: np.array(v) for name, v in rows.items()}
     return LinearResponse(values.pop("t"), values, outputs.reference, x, files)
+
+
+def envelope_rate(t, y, t_min=0.0, omega=None):
+    """(growth rate [1/s], frequency [rad/s]) of the oscillation y(t) after t_min: a straight
+    line through log |y| at its successive maxima and minima (at least 3), frequency pi over
+    their mean spacing; ``omega`` [rad/s], if given, keeps peaks 0.7 half-periods apart
+    (ignores the ripple of faster modes)."""
+    t, y = finite_array("t", t, (None,)), np.asarray(y, float)
+    if y.shape != t.shape:
+        raise ValueError(f"y: shape {y.shape}, expected that of t {t.shape}")
+    spacing = {} if omega is None else {"distance": max(1, int(0.7 * np.pi / omega / np.mean(np.diff(t))))}
+    k = np.sort(np.r_[find_peaks(y, **spacing)[0], find_peaks(-y, **spacing)[0]])
+    k = k[t[k] >= t_min]
+    if k.size < 3:
+        raise ValueError(f"y: {k.size} peaks after t = {t_min} s, need at least 3 to fit an envelope")
+    slope = np.polyfit(t[k], np.log(np.abs(y[k])), 1)[0]
+    return float(slope), float(np.pi / np.mean(np.diff(t[k])))
