@@ -35,17 +35,19 @@ XTOL = 0.01                                               # relative tolerance o
 
 
 def flutter_point(point):
-    """Flutter of one (sigma, variant): V_f [m/s], omega_f [rad/s] (nan if none), the tip
+    """Flutter of one (sigma, variant): V_f [m/s], omega_f [rad/s] (nan if none; flutter_search's,
+    at the refined speed), frequency and Re s of the unstable mode at the grid speed above, the tip
     deflection of the reference at V_f, the speed a trim failed at (nan if none)."""
     case = load_case(CASE)
     model_at = Aircraft(case, point["variant"], point["sigma"])
     t0 = time.perf_counter()
-    out = {"V_f": np.nan, "omega_f": np.nan, "z_tip_B": np.nan, "alpha_deg": np.nan, "V_trim_fail": np.nan,
+    out = {"V_f": np.nan, "omega_f": np.nan, "omega_unstable": np.nan, "growth_unstable": np.nan, "z_tip_B": np.nan, "alpha_deg": np.nan, "V_trim_fail": np.nan,
            "trim_error": ""}
     try:
         r = flutter_search(model_at, SPEEDS, omega_min=OMEGA_MIN, xtol=XTOL)
         if r.V_f is not None:
-            out.update(V_f=r.V_f, omega_f=r.omega_f)
+            g, i = r.modes[-1].growth(OMEGA_MIN)  # the grid speed above V_f: the mode that went unstable
+            out.update(V_f=r.V_f, omega_f=r.omega_f, omega_unstable=r.modes[-1].omega[i], growth_unstable=g)
             t = model_at.references[r.V_f].trim
             if t is not None:
                 out.update(z_tip_B=t.z_tip / t.B, alpha_deg=np.degrees(t.alpha))
@@ -65,23 +67,47 @@ def sweep(sigmas, variants, out, workers):
 
 
 def plot(rows, path):
+    """V_f and omega_f vs sigma per variant; where a trim failed first, the speed it failed at (open
+    markers: the bound of the trimmed references, stable up to the grid speed below it)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, (ax_v, ax_w) = plt.subplots(1, 2, figsize=(10, 4))
-    for variant, style in zip(VARIANTS, ("o--", "s-", "^-")):
+    for variant, style, color in zip(VARIANTS, ("o--", "s-", "^-"), ("C0", "C1", "C2")):
         r = [x for x in rows if x["variant"] == variant and x["status"] == "ok"]
-        sig = [x["sigma"] for x in r]
-        ax_v.plot(sig, [x["V_f"] for x in r], style, label=variant)
-        ax_w.plot(sig, [x["omega_f"] for x in r], style, label=variant)
-    ax_v.set(xlabel="sigma", ylabel="flutter speed V_f [m/s]")
+        f = [x for x in r if np.isfinite(x["V_f"])]
+        if f:
+            ax_v.plot([x["sigma"] for x in f], [x["V_f"] for x in f], style, color=color, label=f"{variant}: V_f")
+            ax_w.plot([x["sigma"] for x in f], [x["omega_f"] for x in f], style, color=color, label=variant)
+        t = [x for x in r if np.isfinite(x["V_trim_fail"])]
+        if t:
+            ax_v.plot([x["sigma"] for x in t], [x["V_trim_fail"] for x in t], style[0], mfc="none", color=color,
+                      label=f"{variant}: no trim (no flutter below)")
+    ax_v.set(xlabel="sigma", ylabel="speed [m/s]")
     ax_w.set(xlabel="sigma", ylabel="flutter frequency omega_f [rad/s]")
     for ax in (ax_v, ax_w):
         ax.grid(True, alpha=0.3)
-        ax.legend()
+        ax.legend(fontsize=8)
     fig.suptitle("HALE (cases/hale.toml): flutter vs sigma, rho = 0.0899 kg/m^3")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
+
+
+def read_rows(path):
+    """Rows of a sweep CSV (header 'name [unit]'), numbers as floats."""
+    import csv
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    out = []
+    for r in rows:
+        row = {k.split(" [")[0]: v for k, v in r.items()}
+        for k, v in row.items():
+            try:
+                row[k] = float(v)
+            except ValueError:
+                pass
+        out.append(row)
+    return out
 
 
 def timing(sigma, variant, V, k):
@@ -131,17 +157,21 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default=str(ROOT / "results" / "hale_flutter.csv"))
     ap.add_argument("--figure", default=str(ROOT / "docs" / "figures" / "hale_flutter.png"))
+    ap.add_argument("--plot", help="only plot this sweep CSV")
     ap.add_argument("--V", type=float, default=25.0, help="speed of the timed point [m/s]")
     args = ap.parse_args(argv)
     if args.timing:
         timing(args.sigma[0], args.variants[-1], args.V, 12)
+        return
+    if args.plot:
+        plot(read_rows(args.plot), args.figure)
         return
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     rows = sweep(args.sigma, args.variants, args.out, args.workers)
     print("sigma variant V_f[m/s] omega_f[rad/s] z_tip/B V_trim_fail evaluations wall[s] status")
     for r in rows:
         print(r["sigma"], r["variant"], *(f"{r.get(c, np.nan):.4g}" for c in
-              ("V_f", "omega_f", "z_tip_B", "V_trim_fail", "evaluations", "wall_s")), r["status"], r.get("error") or "")
+              ("V_f", "omega_f", "omega_unstable", "z_tip_B", "V_trim_fail", "evaluations", "wall_s")), r["status"], r.get("error") or "")
     plot(rows, args.figure)
 
 
