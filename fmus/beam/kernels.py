@@ -18,7 +18,7 @@ Each Jacobian column is one complex-step evaluation of the element with a pertur
 = (c_qd, c_qdd) i h``), exact to round-off.
 """
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from fmus.common.crv_kernels import (add, axpy, coefficients, cross, dtan, dtan_t, equivalent_near, rot, rot_t,
                                      scale, sub, tan, tan_t)
@@ -140,16 +140,18 @@ def _node(ML, has_mass, q, qd, qdd, rb, g_a, F_a, F_B, r):
     _acc(r, 9, add(cross(R, lin_a), rot(co, Psi, ang_B)))
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def element_blocks(conn, Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a, coef, with_jacobian):
     """Residuals (e, 6 nn + 6) and, if asked, Jacobian blocks (e, 6 nn + 6, 6 nn + 6) of all
-    elements; ``coef = (c_q, c_qd, c_qdd)`` weights the complex-step perturbation."""
+    elements; ``coef = (c_q, c_qd, c_qdd)`` weights the complex-step perturbation. Serial: a
+    numba parallel loop halves the Jacobian on an idle 2-core machine but stalls ~20 ms per
+    call when the cores are busy (measured), against 0.1-1.5 ms serial."""
     ne, nn = conn.shape
     nl = 6 * nn + 6
     res = np.zeros((ne, nl))
     jac = np.zeros((ne, nl, nl) if with_jacobian else (0, nl, nl))
     ga = (g_a[0] + 0j, g_a[1] + 0j, g_a[2] + 0j)
-    for e in prange(ne):
+    for e in range(ne):
         qe = np.zeros((3, nn, 6), dtype=np.complex128)
         for j in range(nn):
             qe[0, j] = q[conn[e, j]]
