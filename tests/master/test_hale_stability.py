@@ -88,7 +88,7 @@ def test_figure10_at_sigma_03_trim_fails_before_flutter():
     crosses zero at ~76 m/s; the trims exist up to 62 m/s and fail at 74.6 m/s (the static
     aeroelastic solve diverges: the wing's torsional divergence), with no instability above
     1 rad/s below: not the paper's ordering, reported as measured."""
-    speeds = [25.0, 43.2, 62.2, 74.6, 89.6]
+    speeds = [25.0, 30.0, 36.0, 43.2, 51.8, 62.2, 74.6, 89.6]  # bench/hale_flutter.py's grid: the trim warm starts
     r = flutter_search(Aircraft(HALE, "undeformed", 0.3), speeds, omega_min=1.0, xtol=0.01)
     assert 70.0 < r.V_f < 80.0
     trimmed = Aircraft(HALE, "nonlinear", 0.3)
