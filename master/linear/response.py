@@ -12,9 +12,8 @@ co-simulation's results (master/simulate.py):
 * beam: R_a, Psi, R_a_dot, Psi_dot (n x 3) = reference + ``LinearBeam.increments``;
 * free flight: v_a, omega_a, theta_a (small rotation of frame a, in a) and, through the
   linearised C^{Ga} = C^{Ga}_0 (I + theta_a~) (Eq. 29), v_G = C^{Ga} v_a, omega_G = C^{Ga} omega_a;
-* aerodynamics: the nodal loads F_a, M_a (Eq. 36) = reference + ``y = C x_A + D u_A`` of
-  LinearUVLM, its lattice inputs u_A from the beam states (T_beam, Eqs. 33-34) and, in free
-  flight, the loads fixed in G turned by theta_a;
+* aerodynamics: the nodal loads F_a, M_a (Eq. 36) = reference + ``AeroelasticSystem.aero_loads``
+  (y = C x_A + D u_A of LinearUVLM, u_A from the beam states through T_beam, Eqs. 33-34);
 
 as values (reference + increment), written row by row to ``out``.csv/.h5 (master.results.History).
 ``envelope_rate(t, y)`` measures the growth rate and frequency of an oscillation from its
@@ -29,7 +28,6 @@ from scipy.signal import find_peaks
 from fmus.common.rotations import quat_to_rotation
 from fmus.common.validation import finite_array
 from fmus.uvlm.gust import gust_panel_velocity_G
-from master.linear.system import attitude_lattice, attitude_loads, beam_to_lattice_fields
 from master.results import History
 
 
@@ -69,16 +67,6 @@ class OutputMap:
     def __init__(self, system):
         beam, aero = system.beam, system.aero
         self.system, self.free = system, beam.system.free_flight
-        n = beam.system.model.n_nodes
-        T = aero.T_beam.tocsc()
-        L = (T[:, :12 * n + 6] @ beam_to_lattice_fields(beam)).toarray()   # u_A from x_S (Eqs. 33-34)
-        Y = np.zeros((aero.n_y, system.n_S))
-        if self.free:
-            th = beam.slices["theta_a"]
-            L[:aero.n_zeta, th] += attitude_lattice(aero)
-            Y[:, th] = attitude_loads(aero)
-        self.Y_S = aero.D @ L + Y                                           # loads from x_S
-        self.Y_u = (aero.D @ T[:, 12 * n + 6:]).toarray()                    # loads from [delta, u_g]
         ref = aero.inputs_ref
         self.C_Ga = quat_to_rotation(ref.quat)
         self.reference = {"R_a": ref.R_a, "Psi": ref.Psi, "R_a_dot": ref.R_dot_a, "Psi_dot": ref.Psi_dot,
@@ -100,12 +88,11 @@ class OutputMap:
     def __call__(self, x, u):
         """{name: value} (reference + increment) of state x and inputs u (without t)."""
         s = self.system
-        k, nb = s.aero.params.n_controls, s.aero.n_b
-        x_S, x_A, u_A = x[:s.n_S], x[s.n_S:], u[:k + 3 * nb]
-        inc = s.beam.increments(x_S)
+        k = s.aero.params.n_controls
+        inc = s.beam.increments(x[:s.n_S])
         d = {"R_a": inc[0][:, :3], "Psi": inc[0][:, 3:], "R_a_dot": inc[1][:, :3], "Psi_dot": inc[1][:, 3:],
              "delta": u[:k]}
-        y = s.aero.C @ x_A + self.Y_S @ x_S + self.Y_u @ u_A
+        y = s.aero_loads(x, u)
         n_y = y.size // 2
         d.update(F_a=y[:n_y].reshape(-1, 3), M_a=y[n_y:].reshape(-1, 3))
         if self.free:

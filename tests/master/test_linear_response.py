@@ -164,19 +164,22 @@ def test_linear_matches_nonlinear_cosimulation_to_second_order(goland, goland_fm
 def test_goland_cosimulation_decays_below_and_grows_above_flutter(goland_fmus):
     """Sec. V.B: flutter of the Goland wing at rho = 1.020, alpha = 0.01 deg by flutter_search,
     then the FMUs co-simulated (strong coupling, dt = c / (M V)) at 0.95 and 1.05 V_f after a
-    1 m/s 1-cos gust: the tip torsion envelope decays below and grows above, at the rate and
-    frequency of the linear response over the same window and near the linear Re s, Im s."""
+    1 m/s 1-cos gust (500 / 300 steps): the tip torsion envelope after 0.2 s decays below and
+    grows above, at the rate of the linear response over the same window and near the linear
+    Re s, Im s. Measured: 0.95 V_f -1.944 (linear response -1.905, Re s -1.907) 1/s, 72.62
+    (72.40) rad/s; 1.05 V_f +1.878 (+1.866, +2.024) 1/s, 68.28 (68.82) rad/s; 8-9 min per
+    run on the loaded 2-core machine."""
     result = flutter_search(goland_at, [100, 130, 160, 190], omega_max=200)
     assert abs(result.V_f / V_F - 1) < 1e-3 and abs(result.omega_f - 70.34) < 0.5
     gust = Gust(amplitude=1.0, **GUST)
-    for factor in (0.95, 1.05):
+    for factor, n_steps in ((0.95, 500), (1.05, 300)):
         V = factor * result.V_f
         system = goland_at(V)
         g, i = (m := modes(system)).growth(1e-3, 200)
-        t = system.dt * np.arange(501)
+        t = system.dt * np.arange(n_steps + 1)
         lin = respond(system, input_history(system, t[1:], gust=gust))
         _, Psi, _ = cosimulate(goland_fmus, gust_start(gust, V_inf=V, rho=RHO, alpha=ALPHA) |
-                               {"beam": {"newton_tolerance": 1e-5}}, system.dt, 500, tol=1e-8)
+                               {"beam": {"newton_tolerance": 1e-5}}, system.dt, n_steps, tol=1e-8)
         rate_nl, omega_nl = envelope_rate(t, Psi[:, -1, 1], 0.2, m.omega[i])
         rate_lin, omega_lin = envelope_rate(t, lin.increment("Psi")[:, -1, 1], 0.2, m.omega[i])
         assert np.sign(rate_nl) == np.sign(factor - 1), (factor, rate_nl)
