@@ -17,8 +17,8 @@ One step, with the wake shed explicitly (Eq. 6) and the bound circulation elimin
     (E_S - G_y H) x_S' = F_S x_S + G_y (r + Y_u u') + G_e u_e'
 
 so a step costs one small dense solve (the structure) and the dense wake products. In free
-flight the attitude theta_a of frame a rotates the lattice in G (normal-wash through W_b)
-and turns the aerodynamic loads, fixed in G, in a.
+flight the attitude theta_a of frame a enters as the relative wind turning at every panel
+(``attitude_wind``).
 """
 from functools import cached_property
 
@@ -29,8 +29,6 @@ from scipy.sparse.linalg import LinearOperator
 
 from fmus.common.rotations import quat_to_rotation, skew
 from fmus.common.validation import finite_array
-from fmus.uvlm.loads import panel_frames
-from fmus.uvlm.mapping import panel_loads_to_nodes
 
 
 def beam_to_lattice_fields(beam):
@@ -46,30 +44,16 @@ def beam_to_lattice_fields(beam):
     return sp.csr_matrix(np.array(cols).T.reshape(12 * n + 6, beam.n_states))
 
 
-def attitude_lattice(aero):
-    """d zeta_G / d theta_a (n_zeta x 3): the lattice rotating with frame a,
-    ``delta X_G = C^{Ga} (theta_a x X_a)`` (Eq. 33)."""
+def attitude_wind(aero):
+    """d u_g_G / d theta_a (3 n_panels x 3): turning frame a by theta_a in the still-flowing air is,
+    seen from the frozen lattice, the air turned the other way: the relative wind at every panel
+    changes by ``u_inf_G x (C^{Ga} theta_a)`` (G), a uniform gust. Through the normal-wash (Eq. 3)
+    this is the angle-of-attack change; through the loads (Eqs. 7-9) it turns the lift with the
+    wind, and the lattice and its loads keep their orientation in a (exact to first order for a
+    rigid rotation, unlike rotating the frozen lattice in G with its loads fixed in G)."""
     C_Ga = quat_to_rotation(aero.inputs_ref.quat)
-    X_a = np.concatenate([g.X_a.reshape(-1, 3) for g in aero.geometry])
-    return np.concatenate([-C_Ga @ skew(x) for x in X_a])
-
-
-def attitude_loads(aero):
-    """d y / d theta_a (n_y x 3): loads fixed in G seen from a turned frame a,
-    ``delta F_a^panel = F_a^panel x theta_a``, mapped to the nodes (Eq. 36)."""
-    p, inputs = aero.params, aero.inputs_ref
-    C_Ga = quat_to_rotation(inputs.quat)
-    F_a = aero.reference.F_panel_G @ C_Ga
-    offsets = np.cumsum([0] + [s.M * s.N for s in p.surfaces])
-    cols = []
-    for e in np.eye(3):
-        F, M = np.zeros((p.n_nodes, 3)), np.zeros((p.n_nodes, 3))
-        for s, g, a, b in zip(p.surfaces, aero.geometry, offsets[:-1], offsets[1:]):
-            x_a = panel_frames(g.X_a, g.ring_a)[4]
-            panel_loads_to_nodes(np.asarray(s.node_indices), x_a, np.cross(F_a[a:b], e).reshape(s.M, s.N, 3),
-                                 inputs.R_a, F, M)
-        cols.append(np.r_[F.ravel(), M.ravel()])
-    return np.array(cols).T
+    block = skew(aero.params.u_inf_G) @ C_Ga
+    return np.tile(block, (aero.n_b, 1))
 
 
 class AeroelasticSystem:
@@ -89,13 +73,11 @@ class AeroelasticSystem:
         T = aero.T_beam.tocsc()
         L = T[:, :12 * n + 6] @ beam_to_lattice_fields(beam)               # u_A from x_S
         T_u = T[:, 12 * n + 6:]                                               # u_A from [delta, u_g]
-        Y = np.zeros((n_y, self.n_S))
         if beam.system.free_flight:
-            th = beam.slices["theta_a"]
-            Z = sp.vstack([sp.csr_matrix(attitude_lattice(aero)), sp.csr_matrix((aero.n_u - aero.n_zeta, 3))])
-            L = L + Z @ _selector(th, self.n_S)
-            Y[:, th] = attitude_loads(aero)
-        self.L, self.T_u, self.Y = L.tocsr(), T_u.tocsr(), Y
+            gust = aero.n_u - 3 * nb                                      # u_A = [zeta, zeta_dot, u_g_G]
+            Z = sp.vstack([sp.csr_matrix((gust, 3)), sp.csr_matrix(attitude_wind(aero))])
+            L = L + Z @ _selector(beam.slices["theta_a"], self.n_S)
+        self.L, self.T_u = L.tocsr(), T_u.tocsr()
         c1, c0, cm1 = aero.rate
         i_b, i_w = slice(0, nb), slice(nb, nb + aero.n_w)
         i_d = slice(nb + aero.n_w, 2 * nb + aero.n_w)
@@ -104,7 +86,7 @@ class AeroelasticSystem:
         self.H_S = solve((aero.W @ L).toarray())
         H_w = solve(aero.A_w)
         self.H_u = solve((aero.W @ T_u).toarray())
-        H = C_bd @ self.H_S + (aero.D @ L).toarray() + Y
+        H = C_bd @ self.H_S + (aero.D @ L).toarray()
         self.HK_w = np.vstack([-H_w, aero.C[:, i_w] - C_bd @ H_w])  # Gamma_w' -> [Gamma_b', y'] parts
         self.C_d = aero.C[:, i_d]
         self.Y_u = C_bd @ self.H_u + (aero.D @ T_u).toarray()
@@ -152,7 +134,7 @@ class AeroelasticSystem:
 
     def aero_loads(self, x, u=None):
         """Nodal aerodynamic load increments y = [F_a, M_a] (6 n_nodes) at a state x and inputs u."""
-        return self.aero.C @ x[self.n_S:] + self.aero.D @ self.lattice_inputs(x, u) + self.Y @ x[:self.n_S]
+        return self.aero.C @ x[self.n_S:] + self.aero.D @ self.lattice_inputs(x, u)
 
     @cached_property
     def operator(self):

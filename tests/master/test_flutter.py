@@ -124,3 +124,43 @@ def test_continuous_eigenvalue_of_the_step_is_the_decay_of_its_response():
     rate = np.log(np.linalg.norm(x) / x0) / (n * system.dt)
     assert np.isclose(rate, g, rtol=1e-6, atol=1e-6), (rate, g)
     assert np.isclose(to_continuous(np.exp(m.s[k] * system.dt), system.dt), m.s[k])
+
+
+def test_attitude_enters_as_the_turned_wind():
+    """Turning frame a (free flight) by theta in the air = the frozen lattice in a wind turned by
+    -theta (attitude_wind): the steady load change matches the nonlinear steady UVLM of the
+    turned lattice (Goland wing at alpha = 3 deg) to 0.5 % for pitch (measured: lift 0.1 %, x
+    force 0.14 % apart) and stays ~0 for a roll about the wind axis, as the nonlinear one does.
+    (Rotating the frozen lattice in G with its loads fixed in G instead was 126x off in roll.)"""
+    from dataclasses import replace
+    from fmus.common.rotations import crv_to_rotation, rotation_to_quat
+    from fmus.uvlm import UVLM, UVLMInputs
+    from fmus.uvlm.linear import LinearUVLM
+    from master.linear.system import attitude_wind
+    params, dt = flight_params(GOLAND, None, None, np.radians(3.0))
+    at_rest = UVLMInputs.at_rest(params)
+    lin = LinearUVLM(params, at_rest, dt)
+    n = params.n_nodes
+
+    def force(y):
+        return y[:3 * n].reshape(n, 3).sum(axis=0)
+
+    def steady(theta):
+        inputs = replace(at_rest, quat=rotation_to_quat(crv_to_rotation(theta)))
+        out = UVLM(params, inputs).solve_steady(inputs, dt, far_factor=None)
+        return out.F_a.sum(axis=0)
+
+    changes = {}
+    for axis in (0, 1):
+        theta = 1e-4 * np.eye(3)[axis]
+        u = np.zeros(lin.n_u)
+        u[lin.n_u - 3 * lin.n_b:] = attitude_wind(lin) @ theta
+        x = np.zeros(lin.n_x)
+        for _ in range(400):
+            x, y = lin.step(x, u)
+        changes[axis] = force(y), steady(theta) - steady(np.zeros(3))
+    linear, nonlinear = changes[1]                                         # pitch
+    assert np.allclose(linear, nonlinear, rtol=5e-3, atol=5e-3 * np.abs(nonlinear).max()), changes[1]
+    linear, nonlinear = changes[0]                                         # roll about the wind axis
+    pitch_lift = np.abs(changes[1][1]).max()
+    assert np.abs(linear).max() < 1e-3 * pitch_lift and np.abs(nonlinear).max() < 1e-2 * pitch_lift, changes[0]
