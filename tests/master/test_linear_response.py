@@ -167,8 +167,7 @@ def test_goland_cosimulation_decays_below_and_grows_above_flutter(goland_fmus):
     1 m/s 1-cos gust (500 / 300 steps): the tip torsion envelope after 0.2 s decays below and
     grows above, at the rate of the linear response over the same window and near the linear
     Re s, Im s. Measured: 0.95 V_f -1.944 (linear response -1.905, Re s -1.907) 1/s, 72.62
-    (72.40) rad/s; 1.05 V_f +1.878 (+1.866, +2.024) 1/s, 68.28 (68.82) rad/s; 8-9 min per
-    run on the loaded 2-core machine."""
+    (72.40) rad/s; 1.05 V_f +1.878 (+1.866, +2.024) 1/s, 68.28 (68.82) rad/s; 105 s."""
     result = flutter_search(goland_at, [100, 130, 160, 190], omega_max=200)
     assert abs(result.V_f / V_F - 1) < 1e-3 and abs(result.omega_f - 70.34) < 0.5
     gust = Gust(amplitude=1.0, **GUST)
