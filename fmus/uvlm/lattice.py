@@ -80,7 +80,7 @@ def deflected_xi(surface, delta, R0_a):
     axis = np.gradient(R0_a[surface.node_indices] + hinge, axis=0)
     axis /= np.linalg.norm(axis, axis=-1, keepdims=True)
     C = crv_to_rotation(delta * axis)
-    out = xi.copy()
+    out = xi.astype(np.result_type(xi, C))  # complex for a complex-step delta (linear UVLM)
     out[:, h + 1:] = hinge[:, None] + np.einsum("nij,nmj->nmi", C, xi[:, h + 1:] - hinge[:, None])
     return out
 
