@@ -102,9 +102,13 @@ def test_envelope_growth_is_re_s_of_the_flutter_mode(factor):
     assert abs(rate - g) < 0.25 and abs(omega / m.omega[i] - 1) < 0.02, (rate, g, omega, m.omega[i])
 
 
-@pytest.mark.xfail(strict=True, reason="fmus/uvlm/lattice.py deflect (out = xi.copy(), real) drops the complex "
-                                       "step of delta: LinearUVLM.T_beam's control columns are zero")
 def test_elevator_moves_the_linear_wing_tail():
+    """The elevator path (T_beam's control columns, complex step through the hinge rotation):
+    a doublet moves the linear wing_tail, and the steady load change of a small deflection
+    equals the nonlinear steady UVLM's (measured 1e-4 relative at 1e-3 rad, 2e-4 at 2e-3 rad:
+    second order)."""
+    from dataclasses import replace
+    from fmus.uvlm import UVLM, UVLMInputs
     case = load_case(WING_TAIL)
     params, dt = flight_params(case, alpha=0.0)
     state, loads = clamped_reference(case, params, dt)
@@ -112,6 +116,20 @@ def test_elevator_moves_the_linear_wing_tail():
     doublet = Commands([0.0], [KINDS.index("doublet")], [np.radians(1.0)], [0.0], [0.05])
     r = respond(system, input_history(system, dt * np.arange(1, 11), controls=doublet))
     assert np.abs(r.increment("F_a")).max() > 1e-3
+    aero, delta = system.aero, 1e-3
+    u = aero.input_from_beam(delta=np.array([delta]))
+    x = np.zeros(aero.n_x)
+    for _ in range(800):
+        x, y = aero.step(x, u)
+    at_rest = UVLMInputs.at_rest(params)
+
+    def steady(d):
+        inputs = replace(at_rest, delta=np.array([d]))
+        out = UVLM(params, inputs).solve_steady(inputs, dt, far_factor=None)
+        return np.r_[out.F_a.ravel(), out.M_a.ravel()]
+
+    dy = steady(delta) - steady(0.0)
+    assert np.linalg.norm(y - dy) < 1e-3 * np.linalg.norm(dy)
 
 
 # -- slow: the FMUs co-simulated -------------------------------------------------------------
