@@ -32,6 +32,8 @@ CASE = ROOT / "cases" / "hale.toml"
 OMEGA_MIN = 1.0                                           # rad/s: above the phugoid, spiral, heading
 SPEEDS = tuple(float(v) for v in np.round(25.0 * 1.2 ** np.arange(13), 1))   # 25 ... 223 m/s
 XTOL = 0.01                                               # relative tolerance of V_f
+ALPHA = 0.02      # Newmark damping: the stiff modes leave |lambda| = 1, so ARPACK can rank by |lambda|
+WHICH = "LM"      # (growth rate); LR missed unstable modes of higher frequency (Re lambda ~ cos(omega dt))
 
 
 def flutter_point(point):
@@ -39,12 +41,12 @@ def flutter_point(point):
     at the refined speed), frequency and Re s of the unstable mode at the grid speed above, the tip
     deflection of the reference at V_f, the speed a trim failed at (nan if none)."""
     case = load_case(CASE)
-    model_at = Aircraft(case, point["variant"], point["sigma"])
+    model_at = Aircraft(case, point["variant"], point["sigma"], ALPHA)
     t0 = time.perf_counter()
     out = {"V_f": np.nan, "omega_f": np.nan, "omega_unstable": np.nan, "growth_unstable": np.nan, "z_tip_B": np.nan, "alpha_deg": np.nan, "V_trim_fail": np.nan,
            "trim_error": ""}
     try:
-        r = flutter_search(model_at, SPEEDS, omega_min=OMEGA_MIN, xtol=XTOL)
+        r = flutter_search(model_at, SPEEDS, omega_min=OMEGA_MIN, xtol=XTOL, which=WHICH)
         if r.V_f is not None:
             g, i = r.modes[-1].growth(OMEGA_MIN)  # the grid speed above V_f: the mode that went unstable
             out.update(V_f=r.V_f, omega_f=r.omega_f, omega_unstable=r.modes[-1].omega[i], growth_unstable=g)

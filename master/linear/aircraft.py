@@ -98,20 +98,22 @@ def reference(case, variant, V, sigma, x0=None):
     return trim_reference(case, V, sigma, variant == "linear", x0)
 
 
-def aircraft_model(case, ref):
-    """Coupled AeroelasticSystem of the free aircraft about ``ref`` (master.linear.build.linearise)."""
-    return linearise(case, ref.state, ref.loads, ref.params, ref.delta, ref.dt, sigma=ref.sigma)
+def aircraft_model(case, ref, alpha=None):
+    """Coupled AeroelasticSystem of the free aircraft about ``ref`` (master.linear.build.linearise;
+    ``alpha``: Newmark damping)."""
+    return linearise(case, ref.state, ref.loads, ref.params, ref.delta, ref.dt, sigma=ref.sigma, alpha=alpha)
 
 
 class Aircraft:
     """``model_at(V)`` of flutter_search for ``variant`` at stiffness scale ``sigma``: the
-    reference at V (re-trimmed from the trim of the nearest speed done), linearised;
+    reference at V (re-trimmed from the trim of the nearest speed done), linearised (Newmark
+    damping ``alpha``);
     ``references``: {V: AircraftReference}; ``attempted``: the last speed asked for (the one a
     TrimError comes from)."""
 
-    def __init__(self, case, variant, sigma):
+    def __init__(self, case, variant, sigma, alpha=None):
         _check(case, variant, sigma)
-        self.case, self.variant, self.sigma = case, variant, float(sigma)
+        self.case, self.variant, self.sigma, self.alpha = case, variant, float(sigma), alpha
         self.references, self.attempted = {}, None
 
     def reference(self, V):
@@ -126,7 +128,7 @@ class Aircraft:
         return ref
 
     def __call__(self, V):
-        return aircraft_model(self.case, self.reference(V))
+        return aircraft_model(self.case, self.reference(V), self.alpha)
 
 
 def rigid_fraction(system, vectors):

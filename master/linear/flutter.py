@@ -90,13 +90,17 @@ class Modes:
         return float(self.s.real[k]), int(k)
 
 
-def modes(system, k=8, vectors=False, tol=1e-7):
-    """The ``k`` eigenvalues of the system's A with the largest real part, as Modes (one BLAS
-    thread: the products are small and a second thread only competes)."""
+def modes(system, k=8, vectors=False, tol=1e-7, which="LR"):
+    """The ``k`` eigenvalues of the system's A with the largest real part (``which = "LR"``) or
+    magnitude (``"LM"``: ranks by growth rate, |lambda| = exp(Re s dt); needs Newmark alpha > 0,
+    else the undamped stiff modes on |lambda| = 1 stall ARPACK), as Modes (one BLAS thread: the
+    products are small and a second thread only competes)."""
+    if which not in ("LR", "LM"):
+        raise ValueError(f"which: expected 'LR' or 'LM', got {which!r}")
     k = min(k, system.n_states - 2)
     try:
         with _BLAS.limit(limits=1, user_api="blas"):
-            out = eigs(system.operator, k=k, which="LR", tol=tol, return_eigenvectors=vectors,
+            out = eigs(system.operator, k=k, which=which, tol=tol, return_eigenvectors=vectors,
                        ncv=min(system.n_states, max(2 * k + 1, 30)))
     except ArpackNoConvergence as e:
         raise StabilityError(f"ARPACK: {len(e.eigenvalues)} of {k} eigenvalues converged "
@@ -125,18 +129,23 @@ class FlutterResult:
         return np.array([m.growth(omega_min, omega_max)[0] for m in self.modes])
 
 
-def flutter_search(model_at, speeds, k=8, omega_min=1e-3, omega_max=np.inf, xtol=1e-3, on_speed=None):
+def flutter_search(model_at, speeds, k=8, omega_min=1e-3, omega_max=np.inf, xtol=1e-3, on_speed=None, which="LR"):
     """Flutter of ``model_at(V)`` (an AeroelasticSystem at speed V) over all increasing ``speeds``:
     growth rate over the modes in [omega_min, omega_max] rad/s, refined at its first sign
     change to a relative speed tolerance ``xtol``; ``on_speed(V, modes, growth, index)`` is
-    called after each speed's eigenvalues. Returns a FlutterResult."""
+    called after each speed's eigenvalues; ``which``: as ``modes``. When none of the k modes is
+    in the band, k is doubled (up to 8 k). Returns a FlutterResult."""
     speeds = np.asarray(speeds, float)
     if speeds.ndim != 1 or speeds.size < 2 or np.any(np.diff(speeds) <= 0) or np.any(speeds <= 0):
         raise ValueError(f"speeds: expected at least two increasing speeds > 0, got {speeds}")
     result = FlutterResult()
 
     def at(V):
-        m = modes(model_at(V), k)
+        system = model_at(V)
+        for n in (k, 2 * k, 4 * k, 8 * k):
+            m = modes(system, n, which=which)
+            if m.band(omega_min, omega_max).size:
+                break
         g, i = m.growth(omega_min, omega_max)
         if on_speed:
             on_speed(V, m, g, i)
