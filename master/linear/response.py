@@ -72,7 +72,8 @@ class OutputMap:
         self.reference = {"R_a": ref.R_a, "Psi": ref.Psi, "R_a_dot": ref.R_dot_a, "Psi_dot": ref.Psi_dot,
                           "F_a": aero.reference.F_a, "M_a": aero.reference.M_a, "delta": ref.delta}
         if self.free:
-            self.reference.update(v_a=ref.v_a, omega_a=ref.omega_a, theta_a=np.zeros(3))
+            self.reference.update(v_a=ref.v_a, omega_a=ref.omega_a, theta_a=np.zeros(3),
+                                  v_G=self.C_Ga @ ref.v_a, omega_G=self.C_Ga @ ref.omega_a)
 
     def columns(self):
         """(name, unit, shape) of the outputs, as History takes them."""
