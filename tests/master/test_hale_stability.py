@@ -84,16 +84,17 @@ def test_stiff_wing_undeformed_and_trimmed_elastic_modes_agree(trimmed):
 
 @pytest.mark.slow
 def test_figure10_at_sigma_03_trim_fails_before_flutter():
-    """sigma = 0.3 (measured, docs/hale-stability.md): about the undeformed aircraft the growth
-    crosses zero at ~76 m/s; the trims exist up to 62 m/s and fail at 74.6 m/s (the static
-    aeroelastic solve diverges: the wing's torsional divergence), with no instability above
-    1 rad/s below: not the paper's ordering, reported as measured."""
+    """sigma = 0.3 (measured, docs/hale-stability.md; Newmark alpha = 0.02, modes ranked by
+    |lambda| as bench/hale_flutter.py): about the undeformed aircraft the growth crosses zero at
+    33.6 m/s (48 rad/s); the trims exist up to 62 m/s and fail at 74.6 m/s (the static
+    aeroelastic solve does not converge near the wing's torsional divergence), with no
+    instability above 1 rad/s below: not the paper's ordering, reported as measured."""
     speeds = [25.0, 30.0, 36.0, 43.2, 51.8, 62.2, 74.6, 89.6]  # bench/hale_flutter.py's grid: the trim warm starts
-    r = flutter_search(Aircraft(HALE, "undeformed", 0.3), speeds, omega_min=1.0, xtol=0.01)
-    assert 70.0 < r.V_f < 80.0
-    trimmed = Aircraft(HALE, "nonlinear", 0.3)
+    r = flutter_search(Aircraft(HALE, "undeformed", 0.3, 0.02), speeds, omega_min=1.0, xtol=0.01, which="LM")
+    assert 31.0 < r.V_f < 36.0
+    trimmed = Aircraft(HALE, "nonlinear", 0.3, 0.02)
     with pytest.raises(TrimError):
-        flutter_search(trimmed, speeds, omega_min=1.0)
+        flutter_search(trimmed, speeds, omega_min=1.0, which="LM")
     assert trimmed.attempted == 74.6 and max(trimmed.references) == 62.2
 
 
