@@ -1,7 +1,7 @@
 """Wall time of one Goland flutter search (cases/goland_flutter.toml: 32 elements, M = 16,
 N = 32, 160 wake rows, rho = 1.020 kg/m^3, alpha = 0.01 deg, about the undeformed wing) and
-where it goes: steady reference, LinearUVLM, LinearBeam, coupling, eigenvalues per speed;
-the state-vector size. For comparison (issue 5): SHARPy 2.4 on this machine, the same
+where it goes: the models (the first builds the LinearUVLM) and the eigenvalues;
+the state-vector size (one LinearUVLM for all speeds: LinearUVLM.at_flight). For comparison (issue 5): SHARPy 2.4 on this machine, the same
 lattice with a Krylov reduced model, 20.6 s to 165.8 m/s.
 
     python bench/bench_flutter.py                 # speeds 150, 190 m/s, then Brent to 0.1 %
@@ -11,38 +11,24 @@ import time
 
 import numpy as np
 
-from fmus.beam.assembly import BeamSystem
-from fmus.beam.linear import LinearBeam
-from fmus.uvlm.linear import LinearUVLM
-from master.aeroelastic import uvlm_inputs
 from master.case import load_case
-from master.linear.build import clamped_reference, flight_params
+from master.linear.build import undeformed_model_at
 from master.linear.flutter import flutter_search, modes
-from master.linear.system import AeroelasticSystem
 
 CASE = "cases/goland_flutter.toml"
 
 
 def timed_model(case, times):
-    """V -> AeroelasticSystem, adding the wall time of each part to ``times``."""
-    def add(key, t0):
-        times[key] = times.get(key, 0.0) + time.perf_counter() - t0
+    """V -> AeroelasticSystem (master.linear.build.undeformed_model_at: one LinearUVLM, moved from
+    speed to speed), adding the wall time of each model to ``times``."""
+    s = case.study.flutter
+    model = undeformed_model_at(case, s.rho, s.alpha)
 
     def at(V):
-        s = case.study.flutter
+        key = "other models (LinearUVLM moved, LinearBeam, coupling)" if times else "first model (LinearUVLM built)"
         t0 = time.perf_counter()
-        params, dt = flight_params(case, V, s.rho, s.alpha)
-        state, loads = clamped_reference(case, params, dt)
-        add("steady reference", t0)
-        t0 = time.perf_counter()
-        aero = LinearUVLM(params, uvlm_inputs(params, state, np.zeros(0)), dt)
-        add("LinearUVLM", t0)
-        t0 = time.perf_counter()
-        beam = LinearBeam(BeamSystem(case.beam_model()), state, loads, dt)
-        add("LinearBeam", t0)
-        t0 = time.perf_counter()
-        system = AeroelasticSystem(beam, aero)
-        add("coupling", t0)
+        system = model(V)
+        times[key] = times.get(key, 0.0) + time.perf_counter() - t0
         return system
     return at
 
@@ -52,7 +38,7 @@ def main():
     p.add_argument("--speeds", type=float, nargs="+", default=[150.0, 190.0], help="sweep speeds [m/s]")
     args = p.parse_args()
     case = load_case(CASE)
-    modes(timed_model(case, {})(150.0))  # numba and BLAS warm-up, not timed
+    modes(timed_model(case, {})(150.0))  # numba and BLAS warm-up, not timed (nor its LinearUVLM)
     times = {}
     model = timed_model(case, times)
     n_eigs = [0]
@@ -66,7 +52,7 @@ def main():
     r = flutter_search(counted, args.speeds, s.modes, s.omega_min, s.omega_max, 1e-3)
     wall = time.perf_counter() - t0
     times["eigenvalues"] = wall - sum(times.values())
-    system = model(r.V_f)
+    system = timed_model(case, {})(r.V_f)
     print(f"Goland flutter: V_f = {r.V_f:.2f} m/s, omega_f = {r.omega_f:.2f} rad/s in {wall:.2f} s wall "
           f"({n_eigs[0]} speeds: {', '.join(f'{v:.2f}' for v in r.speeds + r.refinement)})")
     print(f"states: {system.n_states} ({system.n_S} beam, {system.aero.n_b} bound, {system.aero.n_w} wake, "

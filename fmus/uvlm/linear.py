@@ -26,6 +26,7 @@ forces and moments about the nodes, a components, (n_nodes, 3) each, flattened [
 (the beam FMU's F_a, M_a inputs). Beam-level inputs map onto u by ``T_beam`` (Eqs. 33-34).
 """
 import copy
+from functools import cached_property
 from dataclasses import replace
 
 import numpy as np
@@ -429,9 +430,54 @@ class LinearUVLM:
                  for name, s in shapes.items()]
         return self.T_beam @ np.concatenate(parts)
 
+    @cached_property
+    def H_w(self):
+        """A_b^-1 A_w (n_b x n_w, dense): the bound circulation a unit wake ring induces (Eq. 2);
+        speed-independent, so at_flight copies share it once computed."""
+        with _BLAS.limit(limits=1, user_api="blas"):
+            return scipy.linalg.lu_solve(self.lu, self.A_w, check_finite=False)
+
+    def at_flight(self, V_inf, rho=None):
+        """This model at free-stream speed ``V_inf`` [m/s] and density ``rho`` (None: this one's)
+        with ``dt`` scaled by V_inf_0 / V_inf, about the same (rigid, at rest) lattice and angle of
+        attack: the wake rows keep their length, so A_b, A_w, the wake shift and the kinematics do
+        not change, and every velocity, circulation and load of the reference scales with V
+        (loads with rho V^2). Exact for a reference lattice at rest (no R_dot_a, v_a, omega_a):
+        ValueError otherwise. The nonlinear ``reference_model`` is not carried over."""
+        moving = [k for k in ("R_dot_a", "Psi_dot", "v_a", "omega_a") if np.any(getattr(self.inputs_ref, k))]
+        if moving:
+            raise ValueError(f"at_flight: the reference lattice moves ({', '.join(moving)}); build a new model")
+        if not (np.isfinite(V_inf) and V_inf > 0):
+            raise ValueError(f"V_inf: must be > 0, got {V_inf}")
+        rho = self.params.rho if rho is None else float(rho)
+        if not (np.isfinite(rho) and rho > 0):
+            raise ValueError(f"rho: must be > 0, got {rho}")
+        r, q = V_inf / self.params.V_inf, rho / self.params.rho
+        out = copy.copy(self)
+        out.params = replace(self.params, V_inf=float(V_inf), rho=rho)
+        out.dt = self.dt / r
+        out.rate = tuple(r * c for c in self.rate)
+        for name in ("Gamma_b_ref", "Gamma_w_ref", "V_kin_ref", "u_w_ref", "q_star_ref"):
+            setattr(out, name, r * getattr(self, name))
+        loads = {k: q * r ** 2 * getattr(self.reference, k)
+                 for k in ("F_a", "M_a", "F_total_a", "M_total_a", "F_total_G", "M_total_G", "F_panel_G")}
+        out.reference = replace(self.reference, Gamma_b=r * self.reference.Gamma_b,
+                                Gamma_w_total=r * self.reference.Gamma_w_total, **loads)
+        W = self.W.tocsc(copy=True)
+        W[:, :self.n_zeta] *= r                                    # -V_kin . delta(n): with V
+        out.W = W.tocsr()
+        nb, nw = self.n_b, self.n_w
+        out.C = self.C * q
+        out.C[:, :nb + nw] *= r                                    # Gamma and wake terms: rho V
+        out.D = self.D * (q * r)
+        out._scaled = True  # _model (lattice bookkeeping) is shared; its state is at the old speed
+        return out
+
     def reference_model(self):
         """A nonlinear ``UVLM`` (prescribed wake) in the reference equilibrium, with the BDF2
         history of a lattice at rest for ever (its steps from there match this model to first order)."""
+        if getattr(self, "_scaled", False):
+            raise ValueError("reference_model: not available for a model made by at_flight")
         return copy.deepcopy(self._model)
 
     def reference_inputs(self):

@@ -30,18 +30,36 @@ def flight_params(case, V_inf=None, rho=None, alpha=None):
     return params, case.aero.step_size(case.surfaces) * a.V_inf / V
 
 
-def linearise(case, state, loads, params, delta, dt, sigma=None, alpha=None):
+def linearise(case, state, loads, params, delta, dt, sigma=None, alpha=None, aero=None):
     """AeroelasticSystem of ``case`` about ``state`` (BeamState) under ``loads`` (BeamLoads, aero
     included); ``params`` UVLMParams, ``delta`` control deflections [rad], ``dt`` [s];
-    ``sigma``: stiffness scale; ``alpha``: Newmark damping (default [study.dynamic] alpha, else 0)."""
+    ``sigma``: stiffness scale; ``alpha``: Newmark damping (default [study.dynamic] alpha, else 0);
+    ``aero``: the LinearUVLM about that state if already built."""
     model = case.beam_model(sigma)
     system = BeamSystem(model, free_flight=case.boundary.free_flight)
     if alpha is None:
         alpha = case.study.dynamic.alpha if case.study.dynamic else 0.0
-    aero = LinearUVLM(params, uvlm_inputs(params, state, delta), dt)
+    aero = aero or LinearUVLM(params, uvlm_inputs(params, state, delta), dt)
     extra = thrust_input_loads(case) if case.engines else None
     beam = LinearBeam(system, state, loads, dt, alpha, extra)
     return AeroelasticSystem(beam, aero)
+
+
+def undeformed_model_at(case, rho=None, alpha_inf=None, sigma=None, alpha=None):
+    """V -> AeroelasticSystem of a clamped case about its undeformed, resting lattice: one
+    LinearUVLM, built at the first speed and moved to the others by ``at_flight`` (exact: with
+    dt = c / (M V) the lattice, wake and influence matrices do not change with V)."""
+    base = {}
+
+    def at(V):
+        params, dt = flight_params(case, V, rho, alpha_inf)
+        if not base:
+            base["aero"] = LinearUVLM(params, UVLMInputs.at_rest(params), dt)
+        aero = base["aero"].at_flight(params.V_inf, params.rho)
+        state = BeamState.reference(case.beam_model(sigma))
+        loads = with_aero(case.beam_loads(), aero_loads_a(aero.reference))
+        return linearise(case, state, loads, params, np.zeros(params.n_controls), aero.dt, sigma, alpha, aero)
+    return at
 
 
 def clamped_reference(case, params, dt, sigma=None, deformed=False, settings=None):

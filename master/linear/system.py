@@ -84,7 +84,7 @@ class AeroelasticSystem:
         C_bd = aero.C[:, i_b] + c1 * aero.C[:, i_d]
         solve = lambda rhs: sla.lu_solve(aero.lu, rhs, check_finite=False)  # noqa: E731
         self.H_S = solve((aero.W @ L).toarray())
-        H_w = solve(aero.A_w)
+        H_w = aero.H_w
         self.H_u = solve((aero.W @ T_u).toarray())
         H = C_bd @ self.H_S + (aero.D @ L).toarray()
         self.HK_w = np.vstack([-H_w, aero.C[:, i_w] - C_bd @ H_w])  # Gamma_w' -> [Gamma_b', y'] parts

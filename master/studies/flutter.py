@@ -10,7 +10,7 @@ import numpy as np
 
 from fmus.common.rotations import quat_to_rotation
 from fmus.common.vtk import Series
-from master.linear.build import clamped_reference, flight_params, linearise
+from master.linear.build import clamped_reference, flight_params, linearise, undeformed_model_at
 from master.linear.flutter import StabilityError, flutter_search, modes
 from master.plots import _save
 from master.results import History
@@ -20,10 +20,14 @@ MODE_COLUMNS = [("V", "m/s", 1), ("mode", "1", 1), ("Re_s", "1/s", 1), ("omega",
 
 
 def model_at(case, settings, sigma=None):
-    """V -> AeroelasticSystem of a clamped ``case`` at speed V under FlutterSettings ``settings``."""
+    """V -> AeroelasticSystem of a clamped ``case`` at speed V under FlutterSettings ``settings``
+    (about the undeformed wing: one linear UVLM moved from speed to speed)."""
+    if settings.reference == "undeformed":
+        return undeformed_model_at(case, settings.rho, settings.alpha, sigma)
+
     def at(V):
         params, dt = flight_params(case, V, settings.rho, settings.alpha)
-        state, loads = clamped_reference(case, params, dt, sigma, deformed=settings.reference == "static")
+        state, loads = clamped_reference(case, params, dt, sigma, deformed=True)
         return linearise(case, state, loads, params, np.zeros(params.n_controls), dt, sigma)
     return at
 

@@ -8,6 +8,7 @@ lift, or inputs that move no lattice point) the two must agree to second order i
 perturbation.
 """
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -319,3 +320,25 @@ def test_goland_lattice_builds_in_seconds(tmp_path):
     assert lin.T_beam.shape == (4902, 12 * 33 + 6 + 3 * 512)  # R_a, Psi, rates, v_a, omega_a, u_g_G
     y = lin.step(np.zeros(lin.n_x), lin.input_from_beam(Psi_dot=np.full((params.n_nodes, 3), 1e-3)))[1]
     assert np.all(np.isfinite(y)) and np.abs(y).max() > 0
+
+
+def test_at_flight_equals_a_model_built_at_that_speed():
+    """LinearUVLM.at_flight(V, rho): with dt = c / (M V) only velocities, circulations and loads
+    scale (V, rho V^2); every matrix equals that of a model built at (V, rho) to round-off
+    (Goland lattice at alpha = 3 deg, 150 -> 190 m/s, rho 1.02 -> 0.9)."""
+    from master.case import load_case
+    from master.linear.build import flight_params
+    case = load_case(Path(__file__).resolve().parents[2] / "cases" / "goland.toml")
+    p0, dt0 = flight_params(case, 150.0, 1.02, np.radians(3.0))
+    p1, dt1 = flight_params(case, 190.0, 0.9, np.radians(3.0))
+    moved = LinearUVLM(p0, UVLMInputs.at_rest(p0), dt0).at_flight(190.0, 0.9)
+    fresh = LinearUVLM(p1, UVLMInputs.at_rest(p1), dt1)
+    assert np.isclose(moved.dt, fresh.dt, rtol=1e-14) and np.allclose(moved.rate, fresh.rate, rtol=1e-12)
+    for name in ("A_b", "A_w", "W", "C", "D", "T_beam", "Gamma_b_ref", "Gamma_w_ref", "q_star_ref"):
+        a, b = (getattr(m, name) for m in (moved, fresh))
+        a, b = (x.toarray() if hasattr(x, "toarray") else np.asarray(x) for x in (a, b))
+        assert np.abs(a - b).max() <= 1e-12 * np.abs(b).max(), name
+    assert np.allclose(moved.reference.F_a, fresh.reference.F_a, rtol=0, atol=1e-12 * np.abs(fresh.reference.F_a).max())
+    with pytest.raises(ValueError, match="the reference lattice moves"):
+        moving = replace(UVLMInputs.at_rest(p0), v_a=np.array([1.0, 0, 0]))
+        LinearUVLM(p0, moving, dt0).at_flight(190.0)
