@@ -42,6 +42,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=500, help="coupled steps of 0.02 s (500: the 10 s doublet)")
     p.add_argument("--sigma", type=float, default=0.2, help="stiffness parameter of the wing")
+    p.add_argument("--uvlm-threads", type=int, default=0, help="uvlm FMU parameter threads (0: all cores)")
     args = p.parse_args()
     case = load_case(CASE)
     t0 = time.perf_counter()
@@ -51,7 +52,8 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         built = build_case(CASE, tmp)
         fmus = {u: built[u] for u in ("uvlm", "beam", "flightdyn")}
-        values = start_values(case, fmus, trimmed, {"beam": {"sigma": args.sigma}})
+        values = start_values(case, fmus, trimmed, {"beam": {"sigma": args.sigma},
+                                                    "uvlm": {"threads": args.uvlm_threads}})
         for free_wake in (False, True):
             setup, wall, units, v_G = bench(fmus, values, args.steps, free_wake)
             overhead = wall - sum(units.values())

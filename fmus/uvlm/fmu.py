@@ -12,6 +12,7 @@ the inputs of the first doStep instead (logged as a warning).
 """
 from dataclasses import replace
 
+import numba
 import numpy as np
 from pythonfmu.enums import Fmi2Status
 
@@ -72,6 +73,9 @@ class UVLMSlave(SharpSlave):
                        description="folder for ParaView files of the lattice and wake (lattice.pvd, wake.pvd); "
                                    "empty: none")
         self.parameter("vtk_every", 1, type=int, description="ParaView files every that many communication steps")
+        self.parameter("threads", 0, type=int,
+                       description="threads of the Biot-Savart kernels (0: all cores; 1 is faster when the cores "
+                                   "are busy with other work)")
         for name, (_, unit, text) in NODAL_INPUTS.items():
             start = case.structure.R0_a if name == "R_a" else 0.0
             self.input(name, shape=(n, 3), unit=unit, start=start, description=text)
@@ -108,6 +112,10 @@ class UVLMSlave(SharpSlave):
             return None
 
     def step(self, t, dt):
+        threads = int(self.io.threads)
+        if threads < 0:
+            raise ValueError(f"parameter threads must be >= 0, got {threads}")
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS) or numba.config.NUMBA_NUM_THREADS)
         inputs = self.inputs()
         if self.library is None:
             self.library = self.start(self.params(), inputs)

@@ -85,6 +85,23 @@ def test_fmu2slave_matches_the_library(built):
     assert expected[-5] > 0.2 and expected[-4] != 0.0  # wing CL; tail CL with its elevator
 
 
+def test_one_kernel_thread_gives_the_same_outputs(built):
+    """``threads = 1`` (for busy machines: docs/simulate.md) changes the speed, not the result:
+    each target's Biot-Savart sum is serial in both."""
+    results = []
+    for threads in (0, 1):
+        u = Instance(built["uvlm"], start={**START, "threads": threads})
+        u.step(DT, N)
+        results.append(np.array(u.real(*OUTPUTS)))
+        u.close()
+    np.testing.assert_array_equal(*results)
+
+
+def test_negative_threads_are_refused_with_a_reason(built):
+    assert_step_refused(built["uvlm"], DT, None, "parameter threads must be >= 0, got -1",
+                        start={"threads": -1}, steps_before=0)
+
+
 def test_simulate_fmu_and_libcosim_match_the_library(built):
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimObserver import CosimObserver
