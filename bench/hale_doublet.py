@@ -17,6 +17,7 @@ import numpy as np
 from fmus.common.rotations import quat_to_rotation
 from master.case import load_case
 from master.mass_properties import write_rigid_case
+from master.plots import _save
 from master.results import read_table
 from master.simulate import simulate
 from master.trim import TrimProblem, TrimSettings, trim
@@ -104,10 +105,7 @@ def figure(runs, path):
     axs[0].set_title("HALE, trimmed at 25 m/s, (1-cos) elevator doublet 5 deg, T = 1 s (cf. Figure 11)")
     axs[-1].set_xlabel("t [s]")
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def main():

@@ -26,6 +26,7 @@ from fmus.flightdyn.schedules import KINDS, Commands  # noqa: E402
 from master.case import load_case  # noqa: E402
 from master.linear.aircraft import aircraft_model, reference  # noqa: E402
 from master.linear.response import input_history, respond  # noqa: E402
+from master.plots import _save  # noqa: E402
 from master.results import read_table  # noqa: E402
 from master.simulate import simulate  # noqa: E402
 
@@ -98,10 +99,7 @@ def figure(responses, path, amplitude_deg=AMPLITUDE):
                      f"{amplitude_deg:g} deg, T = {DURATION:g} s (cf. Figure 11)", fontsize="small")
     axs[-1].set_xlabel("t [s]")
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def fmt(values, digits=4):

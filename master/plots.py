@@ -13,6 +13,7 @@ AXES = "xyz"
 
 
 def _save(fig, path):
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return Path(path)

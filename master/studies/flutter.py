@@ -8,7 +8,6 @@ period)."""
 import matplotlib.pyplot as plt
 import numpy as np
 
-from fmus.common.rotations import quat_to_rotation
 from fmus.common.vtk import Series
 from master.linear.build import clamped_reference, flight_params, linearise, undeformed_model_at
 from master.linear.flutter import StabilityError, flutter_search, modes
@@ -67,10 +66,9 @@ def write_mode_shape(system, case, path_stem, band=(0.0, np.inf), n_frames=16):
     amp = np.abs(dq[:, :3] + 1j * dq_i[:, :3]).max()
     scale = 0.05 * span / max(amp, 1e-300)
     series = Series(path_stem)
-    C = quat_to_rotation(np.array([1.0, 0, 0, 0]))
     for f, phase in enumerate(np.linspace(0, 2 * np.pi, n_frames, endpoint=False)):
         d = scale * (np.cos(phase) * dq - np.sin(phase) * dq_i)
-        series.add(f, phase / max(m.omega[k], 1e-300), (R0 + d[:, :3]) @ C.T, lines=case.structure.connectivity,
+        series.add(f, phase / max(m.omega[k], 1e-300), R0 + d[:, :3], lines=case.structure.connectivity,
                    point_data={"dR_a": d[:, :3], "dPsi": d[:, 3:]})
     return series.path
 
