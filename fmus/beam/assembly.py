@@ -14,6 +14,8 @@ import scipy.sparse as sp
 
 from fmus.common.rotations import quat_to_rotation
 from fmus.beam.element import IntegrationPoints
+from fmus.beam.loads import BeamLoads
+from fmus.beam.state import FrameState
 from fmus.beam.kernels import element_blocks, node_blocks
 
 class BeamSystem:
@@ -104,6 +106,15 @@ class BeamSystem:
     def reduced_residual(self, q, qd, qdd, frame, loads):
         """Residual restricted to the free DOFs (n_dof,)."""
         return self.residual(q, qd, qdd, frame, loads)[self.free]
+
+    def load_residuals(self, q, quat, patterns):
+        """Part of the reduced residual linear in each applied load of ``patterns`` (BeamLoads),
+        i.e. ``-dQ_ext`` of Eq. (31) at configuration ``q`` at rest and orientation ``quat``: the
+        residual with the load minus the residual without loads. (n_dof, len(patterns))."""
+        zero, frame = np.zeros_like(q), FrameState(quat=np.asarray(quat, float))
+        base = self.reduced_residual(q, zero, zero, frame, BeamLoads())
+        cols = [self.reduced_residual(q, zero, zero, frame, p) - base for p in patterns]
+        return np.stack(cols, axis=1) if cols else np.zeros((self.n_dof, 0))
 
     def jacobian(self, q, qd, qdd, frame, loads, c_q, c_qd, c_qdd):
         """Sparse d r / d x on the free DOFs for the combined perturbation

@@ -148,13 +148,7 @@ class NewmarkIntegrator:
 
     def _force_scale(self, state, loads):
         """Force level for the relative residual: applied loads, inertia, or 1 N."""
-        s = self.system
-        zero = np.zeros_like(state.q)
-        f_ext = np.linalg.norm(s.reduced_residual(state.q, zero, zero,
-                                                  FrameState(quat=state.frame.quat), loads)
-                               - s.reduced_residual(state.q, zero, zero, FrameState(quat=state.frame.quat),
-                                                    loads.scaled(0.0)))
-        return max(f_ext, 1.0)
+        return max(np.linalg.norm(self.system.load_residuals(state.q, state.frame.quat, [loads])), 1.0)
 
 
 def _mean_frame(f0, f1):

@@ -35,19 +35,8 @@ import scipy.sparse.linalg as spla
 
 from fmus.beam.dynamic import NewmarkSettings
 from fmus.beam.loads import BeamLoads
-from fmus.beam.state import FrameState
 from fmus.common.rotations import quat_to_rotation
 from fmus.common.validation import finite_array
-
-
-def load_residuals(system, q, quat, patterns):
-    """Part of the residual linear in each applied load of ``patterns`` (BeamLoads), i.e.
-    ``-dQ_ext`` of Eq. (31) on the free DOFs at configuration ``q`` and orientation ``quat``:
-    the residual with the load minus the residual without loads. (n_dof, len(patterns))."""
-    zero, frame = np.zeros_like(q), FrameState(quat=np.asarray(quat, float))
-    base = system.reduced_residual(q, zero, zero, frame, BeamLoads())
-    cols = [system.reduced_residual(q, zero, zero, frame, p) - base for p in patterns]
-    return np.stack(cols, axis=1) if cols else np.zeros((system.n_dof, 0))
 
 
 def nodal_input_loads(n_nodes):
@@ -160,8 +149,8 @@ class LinearBeam:
         extra = dict(extra_inputs or {})
         n = system.model.n_nodes
         self.input_names = nodal_input_names(n) + list(extra)
-        self.B_u = -load_residuals(system, state.q, state.frame.quat, nodal_input_loads(n) + list(extra.values()))
-        self.K_theta = (load_residuals(system, state.q, state.frame.quat, attitude_loads(system, loads, state.frame.quat))
+        self.B_u = -system.load_residuals(state.q, state.frame.quat, nodal_input_loads(n) + list(extra.values()))
+        self.K_theta = (system.load_residuals(state.q, state.frame.quat, attitude_loads(system, loads, state.frame.quat))
                         if system.free_flight else np.zeros((system.n_dof, 0)))
         self.slices = self._layout()
         self.E, self.F, self.G = self._newmark_matrices()
