@@ -22,11 +22,11 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from fmus.beam.assembly import BeamSystem  # noqa: E402
-from fmus.beam.dynamic import NewmarkIntegrator  # noqa: E402
-from fmus.beam.loads import BeamLoads  # noqa: E402
-from fmus.beam.model import BeamModel, section_mass_matrix, section_stiffness_matrix, straight_beam  # noqa: E402
-from fmus.beam.state import BeamState  # noqa: E402
+from sharpfmu.beam.assembly import BeamSystem  # noqa: E402
+from sharpfmu.beam.dynamic import NewmarkIntegrator  # noqa: E402
+from sharpfmu.beam.loads import BeamLoads  # noqa: E402
+from sharpfmu.beam.model import BeamModel, section_mass_matrix, section_stiffness_matrix, straight_beam  # noqa: E402
+from sharpfmu.beam.state import BeamState  # noqa: E402
 
 DT = 0.02
 SIGMA = 1.0
@@ -81,7 +81,7 @@ def time_library(n_elem, free, steps):
     import scipy.sparse.linalg as spla
     t0 = time.perf_counter()
     for _ in range(n):
-        spla.splu(J, permc_spec="MMD_AT_PLUS_A").solve(np.ones(J.shape[0]))  # as fmus.beam.newton
+        spla.splu(J, permc_spec="MMD_AT_PLUS_A").solve(np.ones(J.shape[0]))  # as sharpfmu.beam.newton
     t_lu = (time.perf_counter() - t0) / n
     return wall, iters / steps, t_jac, t_res, t_lu, system.n_dof
 
@@ -99,11 +99,11 @@ def time_fmu(steps):
     """Beam FMU of cases/hale_wing.toml in fmpy vs BeamSolver, same input loads."""
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
-    from master.build import build_case
-    from master.case import load_case
-    from fmus.beam.solver import BeamSolver
-    from fmus.beam.dynamic import NewmarkSettings
-    from fmus.beam.static import NewtonSettings
+    from sharpfmu.master.build import build_case
+    from sharpfmu.master.case import load_case
+    from sharpfmu.beam.solver import BeamSolver
+    from sharpfmu.beam.dynamic import NewmarkSettings
+    from sharpfmu.beam.static import NewtonSettings
 
     case_path = ROOT / "cases" / "hale_wing.toml"
     case = load_case(case_path)

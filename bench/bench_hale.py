@@ -13,10 +13,10 @@ import time
 
 import numpy as np
 
-from master.build import build_case
-from master.case import load_case
-from master.simulate import CoupledSystem, start_values
-from master.trim import TrimProblem, trim
+from sharpfmu.master.build import build_case
+from sharpfmu.master.case import load_case
+from sharpfmu.master.simulate import CoupledSystem, start_values
+from sharpfmu.master.trim import TrimProblem, trim
 
 CASE = "cases/hale_doublet.toml"
 DT = 0.02

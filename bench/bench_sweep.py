@@ -11,9 +11,9 @@ import os
 import time
 from functools import partial
 
-from master.case import load_case
-from master.studies.trim import trim_point
-from master.sweep import Grid, Processes, Serial, run_sweep
+from sharpfmu.master.case import load_case
+from sharpfmu.master.studies.trim import trim_point
+from sharpfmu.master.sweep import Grid, Processes, Serial, run_sweep
 
 
 def timed(func, grid, executor):

@@ -21,8 +21,8 @@ import tracemalloc
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
-from fmus.uvlm import UVLM, UVLMInputs, UVLMParams, rectangular_surface, span_stations  # noqa: E402
-from fmus.uvlm import kernels  # noqa: E402
+from sharpfmu.uvlm import UVLM, UVLMInputs, UVLMParams, rectangular_surface, span_stations  # noqa: E402
+from sharpfmu.uvlm import kernels  # noqa: E402
 
 CHORD, SPAN, V, ALPHA = 1.0, 8.0, 10.0, np.radians(5.0)
 
@@ -102,7 +102,7 @@ def time_breakdown(M=8, N=32, n_steps=200):
 
 def cold_compile_seconds():
     """Numba compile time of the kernels in a fresh process with an empty cache."""
-    code = ("import time; t=time.perf_counter(); import numpy as np; from fmus.uvlm import kernels as k;"
+    code = ("import time; t=time.perf_counter(); import numpy as np; from sharpfmu.uvlm import kernels as k;"
             "P=np.zeros((2,3)); A=np.zeros((1,3)); B=np.ones((1,3));"
             "k.induced_velocity(P+0.5,A,B,[1.0],1e-4); k.normal_influence_matrix(P+0.5,P,A,B,[0],1,1e-4);"
             "print(time.perf_counter()-t)")

@@ -25,8 +25,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from master.build import build_case  # noqa: E402
-from master.simulate import CoupledSystem  # noqa: E402
+from sharpfmu.master.build import build_case  # noqa: E402
+from sharpfmu.master.simulate import CoupledSystem  # noqa: E402
 
 CASE = ROOT / "cases" / "wing_tail.toml"
 GUST = {"gust_kind": 1, "gust_length": 2.5, "gust_amplitude": 1.0, "gust_x0": -0.5}
@@ -99,7 +99,7 @@ def order_table(start="gust", T=0.1, dts=(0.005, 0.0025, 0.00125, 0.000625), ref
 
 def stability(rhos=(0.0889, 0.3, 1.0, 3.0, 10.0), dts=(0.005, 0.01, 0.02), T=0.2, start="gust", **kw):
     """Tip z at T per (rho, dt, scheme), or the step where the run diverged / was rejected."""
-    from master.cosim import StepRejected
+    from sharpfmu.master.cosim import StepRejected
     paths = fmus()
     schemes = (("strong", "strong", True), ("gs+p", "gauss-seidel", True), ("gs", "gauss-seidel", False),
                ("jacobi", "jacobi", False))
@@ -127,7 +127,7 @@ if __name__ == "__main__":
 def strong_first(paths, dt, T=0.04, k_strong=3, start="impulsive", predictor=True, tol=1e-10, **kw):
     """Wing tip z at T: the first ``k_strong`` steps strong-coupled, then Gauss-Seidel (the
     impulsive start's O(1) impulse converged, the rest loose)."""
-    from master.cosim.schemes import GaussSeidel
+    from sharpfmu.master.cosim.schemes import GaussSeidel
     n = int(round(T / dt))
     with CoupledSystem(paths, "strong", start=start_values(start, T, dt, **kw), predictor=predictor,
                        tol=tol, max_passes=50) as s:

@@ -8,9 +8,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from master.case import load_case
-from master.linear.flutter import flutter_search
-from master.studies.flutter import model_at
+from sharpfmu.master.case import load_case
+from sharpfmu.master.linear.flutter import flutter_search
+from sharpfmu.master.studies.flutter import model_at
 
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = [dict(M=16, rows=160, N=32), dict(M=8, rows=80, N=32), dict(M=4, rows=40, N=32),

@@ -1,6 +1,6 @@
 """Figure 10: flutter speed and frequency of the free-flying HALE vs sigma, about the
 undeformed aircraft, the linear trim and the nonlinear trim: the flutter study of
-cases/hale_flutter.toml (master.studies.flutter), and the timing of one stability point
+cases/hale_flutter.toml (sharpfmu.master.studies.flutter), and the timing of one stability point
 (trim + linearise + eigenvalues).
 
     python bench/hale_flutter.py --timing                 # one point: sizes and where the time goes
@@ -23,11 +23,11 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from master.case import load_case  # noqa: E402
-from master.linear.aircraft import VARIANTS, aircraft_model, flight_modes, reference  # noqa: E402
-from master.linear.flutter import modes  # noqa: E402
-from master.run import run_case  # noqa: E402
-from master.studies.flutter import plot_sigma  # noqa: E402
+from sharpfmu.master.case import load_case  # noqa: E402
+from sharpfmu.master.linear.aircraft import VARIANTS, aircraft_model, flight_modes, reference  # noqa: E402
+from sharpfmu.master.linear.flutter import modes  # noqa: E402
+from sharpfmu.master.run import run_case  # noqa: E402
+from sharpfmu.master.studies.flutter import plot_sigma  # noqa: E402
 
 CASE = ROOT / "cases" / "hale_flutter.toml"
 
@@ -57,7 +57,7 @@ def timing(sigma, variant, V, k):
     for (file, _, func), (_, calls, _, cum, _) in stats.stats.items():
         for owner, name in parts.items():
             tag = {"LinearUVLM": "uvlm/linear.py", "LinearBeam": "beam/linear.py",
-                   "AeroelasticSystem": "linear/system.py", "trim": "master/trim.py",
+                   "AeroelasticSystem": "linear/system.py", "trim": "src/sharpfmu/master/trim.py",
                    "eigs": "arpack.py", "_step": "linear/system.py"}[owner]
             if func == name and file.endswith(tag):
                 print(f"  {owner + '.' + name:28s} {cum:7.2f} s  ({calls} calls)")

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from fmus.beam.model import BeamModel, section_mass_matrix, section_stiffness_matrix, straight_beam
+from sharpfmu.beam.model import BeamModel, section_mass_matrix, section_stiffness_matrix, straight_beam
 
 
 def uniform_beam(L=16.0, n_elem=16, nn=2, EA=1e10, GA=1e10, GJ=1e4, EI_y=2e4, EI_z=4e6, m=0.75,

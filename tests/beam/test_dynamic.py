@@ -5,14 +5,14 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from fmus.beam import diagnostics as dg
-from fmus.beam.assembly import BeamSystem
-from fmus.beam.dynamic import NewmarkIntegrator, NewmarkSettings
-from fmus.beam.loads import BeamLoads
-from fmus.beam.model import BeamModel, section_mass_matrix, section_stiffness_matrix, straight_beam
-from fmus.beam.state import BeamState
-from fmus.beam.static import NewtonSettings
-from master.case import load_case
+from sharpfmu.beam import diagnostics as dg
+from sharpfmu.beam.assembly import BeamSystem
+from sharpfmu.beam.dynamic import NewmarkIntegrator, NewmarkSettings
+from sharpfmu.beam.loads import BeamLoads
+from sharpfmu.beam.model import BeamModel, section_mass_matrix, section_stiffness_matrix, straight_beam
+from sharpfmu.beam.state import BeamState
+from sharpfmu.beam.static import NewtonSettings
+from sharpfmu.master.case import load_case
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 
@@ -201,7 +201,7 @@ def test_table1_frame_runs_to_the_end():
 def test_prescribed_frame_acceleration_acts_like_gravity(make_beam):
     """Equivalence principle: a cantilever clamped in a frame accelerating upward at g
     (prescribed v_a_dot) responds exactly as the same cantilever at rest under gravity -g."""
-    from fmus.beam.state import FrameState
+    from sharpfmu.beam.state import FrameState
     model = make_beam(L=8.0, n_elem=8, nn=3, EI_y=5e3, m=2.0)
     g = 9.81
     runs = []

@@ -1,4 +1,4 @@
-"""Linearised structure + rigid body as a discrete-time state space (fmus/beam/linear.py):
+"""Linearised structure + rigid body as a discrete-time state space (src/sharpfmu/beam/linear.py):
 eigenvalues against the modal frequencies through the Newmark map, rigid-body modes, the
 linear response against the nonlinear Newmark march, the gravity/attitude coupling."""
 import copy
@@ -9,16 +9,16 @@ import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
 
-from fmus.beam.assembly import BeamSystem
-from fmus.beam.dynamic import NewmarkSettings
-from fmus.beam.linear import LinearBeam, frequency_and_damping, to_continuous, to_discrete
-from fmus.beam.loads import BeamLoads
-from fmus.beam.modal import modal_analysis
-from fmus.beam.solver import BeamSolver
-from fmus.beam.state import BeamState
-from fmus.beam.static import NewtonSettings
-from fmus.common.rotations import crv_tangent, crv_to_rotation, quat_multiply
-from master.case import load_case
+from sharpfmu.beam.assembly import BeamSystem
+from sharpfmu.beam.dynamic import NewmarkSettings
+from sharpfmu.beam.linear import LinearBeam, frequency_and_damping, to_continuous, to_discrete
+from sharpfmu.beam.loads import BeamLoads
+from sharpfmu.beam.modal import modal_analysis
+from sharpfmu.beam.solver import BeamSolver
+from sharpfmu.beam.state import BeamState
+from sharpfmu.beam.static import NewtonSettings
+from sharpfmu.common.rotations import crv_tangent, crv_to_rotation, quat_multiply
+from sharpfmu.master.case import load_case
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 TIGHT = NewtonSettings(tol=1e-10, max_iter=30)

@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from fmus.beam.assembly import BeamSystem
-from fmus.beam.modal import modal_analysis
-from fmus.beam.state import BeamState
+from sharpfmu.beam.assembly import BeamSystem
+from sharpfmu.beam.modal import modal_analysis
+from sharpfmu.beam.state import BeamState
 
 # Euler-Bernoulli eigenvalues beta_n L (e.g. Blevins, Formulas for Natural Frequency and Mode Shape, Table 8-1)
 CANTILEVER = np.array([1.87510407, 4.69409113, 7.85475744])
@@ -51,9 +51,9 @@ def test_rotating_cantilever_flap_frequency_southwell(make_beam):
     K_s = 1.1933 for the first flap mode (Wright, Smith, Thresher & Wang, J. Appl. Mech. 1982).
     Measured: 1.1929 at Omega = 0.28 omega_0, 1.1888 at 0.57 omega_0 (Southwell's form is
     exact only for slow rotation)."""
-    from fmus.beam.loads import BeamLoads
-    from fmus.beam.state import FrameState
-    from fmus.beam.static import solve_static
+    from sharpfmu.beam.loads import BeamLoads
+    from sharpfmu.beam.state import FrameState
+    from sharpfmu.beam.static import solve_static
     L, EI, m = 10.0, 1e4, 1.0
     # thin section (rotary inertia ~ 0): the reference is a string-like Euler-Bernoulli blade
     model = make_beam(L=L, n_elem=24, nn=3, EI_y=EI, EI_z=1e8, EA=1e9, GA=1e9, m=m, J=(1e-5, 1e-5, 1e-5))

@@ -4,11 +4,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fmus.beam.assembly import BeamSystem
-from fmus.beam.loads import BeamLoads
-from fmus.beam.state import BeamState
-from fmus.beam.static import ConvergenceError, NewtonSettings, solve_static
-from master.case import load_case
+from sharpfmu.beam.assembly import BeamSystem
+from sharpfmu.beam.loads import BeamLoads
+from sharpfmu.beam.state import BeamState
+from sharpfmu.beam.static import ConvergenceError, NewtonSettings, solve_static
+from sharpfmu.master.case import load_case
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 
@@ -77,7 +77,7 @@ def test_follower_vs_dead_load_differ_at_large_rotation(make_beam):
     follower = _solve(model, BeamLoads(follower_B=F), load_steps=4)
     assert abs(dead.q[-1, 0] - follower.q[-1, 0]) > 0.1
     # the dead force keeps its direction: the support reaction is exactly -F
-    from fmus.beam.solver import BeamSolver
+    from sharpfmu.beam.solver import BeamSolver
     solver = BeamSolver(model)
     solver.static(BeamLoads(dead_a=F), load_steps=4)
     np.testing.assert_allclose(solver.support_loads_a(BeamLoads(dead_a=F))[0, :3], -F[-1, :3], atol=1e-7 * 100)  # EA round-off
@@ -110,7 +110,7 @@ def test_bad_loads_rejected(make_beam):
 
 def test_gravity_follows_the_orientation_of_frame_a(make_beam):
     """Frame a rolled 90 deg about x_a: gravity acts along -y_a (in-plane, EI_z) instead of -z_a."""
-    from fmus.beam.state import FrameState
+    from sharpfmu.beam.state import FrameState
     L, EI_z, m = 16.0, 4e6, 0.75
     model = make_beam(L=L, n_elem=16, nn=3, EI_z=EI_z, m=m)
     quat = np.array([np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0, 0.0])  # a -> G: +90 deg about x
@@ -123,7 +123,7 @@ def test_gravity_follows_the_orientation_of_frame_a(make_beam):
 
 def test_cg_offset_gravity_twists_the_wing(make_beam):
     """Section cg offset y_cg: gravity adds a torque m g y_cg per length, tip twist m g y_cg L^2/(2 GJ)."""
-    from fmus.beam.model import BeamModel, section_mass_matrix, section_stiffness_matrix, straight_beam
+    from sharpfmu.beam.model import BeamModel, section_mass_matrix, section_stiffness_matrix, straight_beam
     L, GJ, m, y_cg = 16.0, 1e6, 0.75, 0.2
     S = section_stiffness_matrix(1e9, 1e9, 1e9, GJ, 1e9, 1e9)
     M = section_mass_matrix(m, [0.0, y_cg, 0.0], np.diag([0.1, 0.05, 0.05]))
@@ -136,7 +136,7 @@ def test_cg_offset_gravity_twists_the_wing(make_beam):
 
 def test_lumped_tip_mass_weight(make_beam):
     """A massless cantilever with a tip mass M: deflection M g L^3/(3 EI) (+ shear M g L/GA)."""
-    from fmus.beam.model import LumpedMass
+    from sharpfmu.beam.model import LumpedMass
     L, EI, GA, Mtip = 10.0, 1e6, 1e9, 50.0
     model = make_beam(L=L, n_elem=10, nn=3, EI_y=EI, GA=GA, m=1e-9, J=(1e-9, 1e-9, 1e-9),
                       lumped=(LumpedMass(node=20, mass=Mtip, xi=np.array([0.0, 0.0, 0.0]), J_cg=np.eye(3)),))
@@ -151,7 +151,7 @@ def test_curved_45_degree_bend_under_tip_force():
     of plane. Simo & Vu-Quoc (8 elements) give the tip at (47.23, 15.79, 53.37); the
     mesh-converged geometrically-exact value, reported with 32 elements in the Exudyn
     test-suite documentation, is (46.90, 15.56, 53.60)."""
-    from fmus.beam.model import BeamModel, section_mass_matrix, section_stiffness_matrix
+    from sharpfmu.beam.model import BeamModel, section_mass_matrix, section_stiffness_matrix
     R, n_elem = 100.0, 8
     S = section_stiffness_matrix(1e7, 5e6 * 5 / 6, 5e6 * 5 / 6, 705833.0, 1e7 / 12, 1e7 / 12)
     M = section_mass_matrix(1.0, [0, 0, 0], np.eye(3))
@@ -173,7 +173,7 @@ def test_pretwisted_cantilever_matches_compliance_integral():
     u_tip = P int_0^L (L - x)^2 C(x) dx with the section compliance C rotated by the local
     twist theta(x) (Euler-Bernoulli; the reference is integrated with scipy.quad)."""
     from scipy.integrate import quad
-    from fmus.beam.model import BeamModel, section_mass_matrix, section_stiffness_matrix
+    from sharpfmu.beam.model import BeamModel, section_mass_matrix, section_stiffness_matrix
     L, EIy, EIz, P, n_elem = 10.0, 1e5, 4e5, 1.0, 20
     S = section_stiffness_matrix(1e10, 1e10, 1e10, 1e5, EIy, EIz)
     M = section_mass_matrix(1.0, [0, 0, 0], np.eye(3))

@@ -3,10 +3,10 @@ checked against central finite differences at a random deformed, moving, loaded 
 import numpy as np
 import pytest
 
-from fmus.beam.assembly import BeamSystem
-from fmus.beam.loads import BeamLoads
-from fmus.beam.model import BeamModel, LumpedMass, section_mass_matrix, section_stiffness_matrix, straight_beam
-from fmus.beam.state import FrameState
+from sharpfmu.beam.assembly import BeamSystem
+from sharpfmu.beam.loads import BeamLoads
+from sharpfmu.beam.model import BeamModel, LumpedMass, section_mass_matrix, section_stiffness_matrix, straight_beam
+from sharpfmu.beam.state import FrameState
 
 
 @pytest.mark.parametrize("nn", [2, 3])

@@ -2,8 +2,8 @@
 import numpy as np
 from numba import njit
 
-from fmus.common import crv_kernels as k
-from fmus.common import rotations as rot
+from sharpfmu.common import crv_kernels as k
+from sharpfmu.common import rotations as rot
 
 
 @njit

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from fmus.common import rotations as rot
+from sharpfmu.common import rotations as rot
 
 RNG = np.random.default_rng(0)
 # random directions at magnitudes spanning 0, tiny, the series switch, moderate and near pi

@@ -1,9 +1,9 @@
-"""fmus.common.vtk: PolyData files and .pvd series (what ParaView reads)."""
+"""sharpfmu.common.vtk: PolyData files and .pvd series (what ParaView reads)."""
 from xml.etree import ElementTree as ET
 
 import numpy as np
 
-from fmus.common.vtk import Series, grid_quads, write_vtp
+from sharpfmu.common.vtk import Series, grid_quads, write_vtp
 
 
 def test_grid_quads_cover_a_structured_grid_once():

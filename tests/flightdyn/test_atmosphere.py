@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from fmus.flightdyn import Atmosphere, isa
-from fmus.flightdyn.atmosphere import geopotential
+from sharpfmu.flightdyn import Atmosphere, isa
+from sharpfmu.flightdyn.atmosphere import geopotential
 
 # z [m]: T [K], p [Pa], rho [kg/m3], a [m/s]
 TABLE = {

@@ -1,10 +1,10 @@
-"""master.case.flight: the flight sections parsed into a Flight, errors naming the key."""
+"""sharpfmu.master.case.flight: the flight sections parsed into a Flight, errors naming the key."""
 import numpy as np
 import pytest
 
 from cases import CASES, write_case
-from master.case import CaseError
-from master.case import load_case
+from sharpfmu.master.case import CaseError
+from sharpfmu.master.case import load_case
 
 
 def test_flight_sections_of_a_case(tmp_path):

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from fmus.flightdyn import euler_321, euler_321_to_quat, inertial
+from sharpfmu.flightdyn import euler_321, euler_321_to_quat, inertial
 
 
 def scalar_first(r):

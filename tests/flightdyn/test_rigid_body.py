@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from fmus.common.rotations import quat_rate, quat_to_rotation
-from fmus.flightdyn import RigidBody, RigidBodyParams, RigidState
+from sharpfmu.common.rotations import quat_rate, quat_to_rotation
+from sharpfmu.flightdyn import RigidBody, RigidBodyParams, RigidState
 
 G_G = np.array([0.0, 0.0, -9.80665])
 BODY = RigidBodyParams(mass=30.0, cg_a=np.array([0.3, -0.1, 0.05]),

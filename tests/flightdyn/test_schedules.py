@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from fmus.flightdyn import KINDS, Commands
+from sharpfmu.flightdyn import KINDS, Commands
 
 A, T0, T = np.radians(5.0), 1.0, 1.0
 

@@ -4,7 +4,7 @@ import json
 import pytest
 from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
-from fmus.common.fmi import build_fmu
+from sharpfmu.common.fmi import build_fmu
 from toy_models import CHAIN, ChainSlave, LagSlave
 
 log_output_level(CosimLogLevel.WARNING)  # libcosim prints every FMI call at its default level

@@ -12,10 +12,10 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 from fmi_helpers import Instance, LogCapture, assert_step_refused
-from fmus.beam.solver import BeamSolver, FrameState, NewtonSettings
-from master.build import build_case
-from master.case import load_case
-from master.case.study import DynamicSettings
+from sharpfmu.beam.solver import BeamSolver, FrameState, NewtonSettings
+from sharpfmu.master.build import build_case
+from sharpfmu.master.case import load_case
+from sharpfmu.master.case.study import DynamicSettings
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 DT, N = 0.01, 8
@@ -23,7 +23,7 @@ DT, N = 0.01, 8
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
-    """{case name: path of its beam.fmu}, built with master.build."""
+    """{case name: path of its beam.fmu}, built with sharpfmu.master.build."""
     out = tmp_path_factory.mktemp("beam_fmus")
     return {name: build_case(CASES / f"{name}.toml", out / name)["beam"] for name in ("cantilever", "frame_table1")}
 
@@ -65,14 +65,14 @@ def nodal(state):
 
 
 def test_cli_builds_a_valid_fmu(tmp_path):
-    run = subprocess.run([sys.executable, "-m", "master.cli", "build", str(CASES / "cantilever.toml"),
+    run = subprocess.run([sys.executable, "-m", "sharpfmu.master.cli", "build", str(CASES / "cantilever.toml"),
                           "--out", str(tmp_path)], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
     assert validate_fmu(str(tmp_path / "beam.fmu")) == []
-    bad = subprocess.run([sys.executable, "-m", "master.cli", "build", str(tmp_path / "missing.toml"),
+    bad = subprocess.run([sys.executable, "-m", "sharpfmu.master.cli", "build", str(tmp_path / "missing.toml"),
                           "--out", str(tmp_path)], capture_output=True, text=True, timeout=120)
     assert bad.returncode == 1 and "missing.toml" in bad.stderr
-    helps = [subprocess.run([sys.executable, "-m", "master.cli", *verb, "--help"], capture_output=True, text=True,
+    helps = [subprocess.run([sys.executable, "-m", "sharpfmu.master.cli", *verb, "--help"], capture_output=True, text=True,
                             timeout=60) for verb in ((), ("build",))]
     assert all(h.returncode == 0 for h in helps) and "build" in helps[0].stdout and "--out" in helps[1].stdout
 

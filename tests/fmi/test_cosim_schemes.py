@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from master.cosim import GaussSeidel, Jacobi, Link, StrongCoupling, Unit
+from sharpfmu.master.cosim import GaussSeidel, Jacobi, Link, StrongCoupling, Unit
 
 TAU_A, TAU_B, T_END = 0.3, 0.5, 1.0
 

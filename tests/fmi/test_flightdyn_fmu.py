@@ -11,9 +11,9 @@ from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
 from fmi_helpers import Instance, assert_step_refused
-from fmus.flightdyn import FlightDynamics, RigidState, euler_321_to_quat
-from master.build import build_unit
-from master.case import load_case
+from sharpfmu.flightdyn import FlightDynamics, RigidState, euler_321_to_quat
+from sharpfmu.master.build import build_unit
+from sharpfmu.master.case import load_case
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "flightdyn"))
 from cases import write_case  # noqa: E402
@@ -28,7 +28,7 @@ FRAME = [f"{v}[{i + 1}]" for v, n in (("v_a", 3), ("omega_a", 3), ("quat", 4), (
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
-    """{mode: (case path, flightdyn.fmu)} built with master.build.build_unit."""
+    """{mode: (case path, flightdyn.fmu)} built with sharpfmu.master.build.build_unit."""
     out = tmp_path_factory.mktemp("flightdyn")
     result = {}
     for mode in ("rigid", "flexible"):
@@ -40,8 +40,8 @@ def built(tmp_path_factory):
 
 def direct(path, n, F_a=F_IN, M_a=M_IN, frame=None):
     """FlightDynamics stepped as the FMU does; ``frame`` (flexible): RigidState set at every step."""
-    from fmus.flightdyn import Atmosphere, FlightModel
-    from master.case.flight import commands
+    from sharpfmu.flightdyn import Atmosphere, FlightModel
+    from sharpfmu.master.case.flight import commands
     case = load_case(path)
     flight = case.flight
     rigid = flight.dynamics == "rigid"

@@ -4,8 +4,8 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from fmus.common.fmi.units import base_exponents
-from fmus.common.fmi.variables import Declaration
+from sharpfmu.common.fmi.units import base_exponents
+from sharpfmu.common.fmi.variables import Declaration
 
 
 def test_structured_names_are_row_major_and_one_based():

@@ -13,9 +13,9 @@ from fmpy.validation import validate_fmu
 
 from fmi_helpers import Instance, assert_step_refused
 from test_beam_fmu import names
-from fmus.uvlm import UVLM, UVLMInputs
-from master.build import build_case
-from master.case import load_case
+from sharpfmu.uvlm import UVLM, UVLMInputs
+from sharpfmu.master.build import build_case
+from sharpfmu.master.case import load_case
 
 ROOT = Path(__file__).resolve().parents[2]
 CASE = ROOT / "cases" / "wing_tail.toml"
@@ -30,7 +30,7 @@ OUTPUTS = (names("F_a", (N_NODES, 3)) + names("M_a", (N_NODES, 3)) + names("F_to
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
-    """{unit: path} of the case's beam.fmu and uvlm.fmu, built with master.build."""
+    """{unit: path} of the case's beam.fmu and uvlm.fmu, built with sharpfmu.master.build."""
     return build_case(CASE, tmp_path_factory.mktemp("wing_tail"))
 
 

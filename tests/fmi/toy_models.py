@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 
-from fmus.common.fmi import SharpSlave
+from sharpfmu.common.fmi import SharpSlave
 
 G = 9.81
 CHAIN = {"masses": [1.0, 2.0, 1.5], "stiffness": [100.0, 80.0, 60.0]}  # model data of the test chain

@@ -1,4 +1,4 @@
-"""Static aeroelastic solution (master.aeroelastic): rigid limit, linear limit, wash-in, load conservation;
+"""Static aeroelastic solution (sharpfmu.master.aeroelastic): rigid limit, linear limit, wash-in, load conservation;
 Newton vs fixed point, static divergence (Patil, Hodges & Cesnik 2001), response near divergence."""
 from dataclasses import replace
 from pathlib import Path
@@ -6,15 +6,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fmus.beam.assembly import BeamSystem
-from fmus.beam.loads import BeamLoads
-from fmus.beam.state import BeamState
-from fmus.common.rotations import quat_to_rotation
-from master.aeroelastic import (AeroelasticError, AeroelasticSettings, LinearStructure, aero_loads_a, case_uvlm,
+from sharpfmu.beam.assembly import BeamSystem
+from sharpfmu.beam.loads import BeamLoads
+from sharpfmu.beam.state import BeamState
+from sharpfmu.common.rotations import quat_to_rotation
+from sharpfmu.master.aeroelastic import (AeroelasticError, AeroelasticSettings, LinearStructure, aero_loads_a, case_uvlm,
                                 divergence, feedback_eigenvalue, solve_static_aeroelastic, uvlm_inputs)
-from master.case import Case, CaseError, load_case
-from master.results import read_table
-from master.run import run_case
+from sharpfmu.master.case import Case, CaseError, load_case
+from sharpfmu.master.results import read_table
+from sharpfmu.master.run import run_case
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 HALE_WING = load_case(CASES / "hale_wing.toml")

@@ -1,4 +1,4 @@
-"""The flutter study of a free-flying case (master.studies.flutter, Figure 10): the case keys, the
+"""The flutter study of a free-flying case (sharpfmu.master.studies.flutter, Figure 10): the case keys, the
 (sigma, variant) table with a failed trim, and the ParaView mode shapes moving with frame a; on
 a coarse HALE (4 elements per wing side, 10 wake rows)."""
 import subprocess
@@ -11,14 +11,14 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from fmus.beam.state import FrameState
-from fmus.common.rotations import quat_to_rotation
-from master.case import CaseError, load_case
-from master.linear.aircraft import aircraft_model, undeformed_reference
-from master.results import read_table
-from master.run import run_case
-from master.studies.flutter import write_mode_shape
-from master.trim import pitch_quat
+from sharpfmu.beam.state import FrameState
+from sharpfmu.common.rotations import quat_to_rotation
+from sharpfmu.master.case import CaseError, load_case
+from sharpfmu.master.linear.aircraft import aircraft_model, undeformed_reference
+from sharpfmu.master.results import read_table
+from sharpfmu.master.run import run_case
+from sharpfmu.master.studies.flutter import write_mode_shape
+from sharpfmu.master.trim import pitch_quat
 from coarse_cases import COARSE_HALE
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -177,7 +177,7 @@ def test_shipped_figure_10_case():
 def test_cli_runs_the_points_in_worker_processes(tmp_path, coarse):
     """sharpfmu flutter --workers 2: the points in spawned processes, the same table."""
     case = _case(tmp_path, coarse, STUDY)
-    p = subprocess.run([sys.executable, "-m", "master.cli", "flutter", str(case.path), "--out", str(tmp_path / "out"),
+    p = subprocess.run([sys.executable, "-m", "sharpfmu.master.cli", "flutter", str(case.path), "--out", str(tmp_path / "out"),
                         "--workers", "2", "--quiet"], capture_output=True, text=True, cwd=ROOT, timeout=600)
     assert p.returncode == 0, p.stderr
     rows, _ = read_table(tmp_path / "out" / "flutter.csv")

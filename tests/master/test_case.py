@@ -4,10 +4,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fmus.beam.loads import BeamLoads
-from fmus.beam.model import BeamModel
-from master.case import Case, CaseError, load_case
-from master.case.sections import rectangle_torsion_constant
+from sharpfmu.beam.loads import BeamLoads
+from sharpfmu.beam.model import BeamModel
+from sharpfmu.master.case import Case, CaseError, load_case
+from sharpfmu.master.case.sections import rectangle_torsion_constant
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 
@@ -249,7 +249,7 @@ duration = 2.0
 
 def test_engine_thrust_is_a_follower_force_with_offset_moment():
     """An engine adds T d at its node and the moment offset x T d, in the node triad (follower)."""
-    from master.case import Case
+    from sharpfmu.master.case import Case
     text = (CASES / "cantilever.toml").read_text() + """
 [[engines]]
 name = "prop"
@@ -294,8 +294,8 @@ def test_base_cycle_and_missing_base_are_case_errors(tmp_path):
 def test_hale_doublet_cases_are_the_hale_with_the_figure_11_doublet():
     """hale_doublet.toml = hale.toml + the elevator doublet (5 deg, T = 1 s) + a trimmed
     simulate study; hale_doublet_rigid.toml = the same as a rigid body whose mass, cg and
-    inertia are those of the beam model (regenerate with master.mass_properties if it changes)."""
-    from master.mass_properties import mass_properties
+    inertia are those of the beam model (regenerate with sharpfmu.master.mass_properties if it changes)."""
+    from sharpfmu.master.mass_properties import mass_properties
     hale, doublet, rigid = (load_case(CASES / f"{n}.toml") for n in ("hale", "hale_doublet", "hale_doublet_rigid"))
     assert np.array_equal(doublet.structure.R0_a, hale.structure.R0_a)
     assert all(np.array_equal(a.xi_a, b.xi_a) for a, b in zip(doublet.surfaces, hale.surfaces))

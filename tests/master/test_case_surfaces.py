@@ -5,8 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fmus.uvlm import UVLM, UVLMInputs
-from master.case import Case, CaseError, load_case
+from sharpfmu.uvlm import UVLM, UVLMInputs
+from sharpfmu.master.case import Case, CaseError, load_case
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 

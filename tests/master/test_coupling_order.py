@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from master.cosim import StepRejected
+from sharpfmu.master.cosim import StepRejected
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "bench"))

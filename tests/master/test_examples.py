@@ -1,5 +1,5 @@
 """examples/: the plain-fmpy coupling script and the libcosim SSP script run on a freshly
-built case; the fmpy script (staggered, no predictor) agrees with master.simulate."""
+built case; the fmpy script (staggered, no predictor) agrees with sharpfmu.master.simulate."""
 from pathlib import Path
 import re
 import subprocess
@@ -8,8 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from master.build import build_case
-from master.simulate import CoupledSystem
+from sharpfmu.master.build import build_case
+from sharpfmu.master.simulate import CoupledSystem
 
 ROOT = Path(__file__).resolve().parents[2]
 STEPS = 6

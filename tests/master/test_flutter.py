@@ -1,4 +1,4 @@
-"""Linear aeroelastic system and flutter (master.linear): the monolithic step satisfies the beam's
+"""Linear aeroelastic system and flutter (sharpfmu.master.linear): the monolithic step satisfies the beam's
 and the UVLM's equations, the structure's modes in still air, the Goland flutter point against
 Table 3 of the SHARP paper, the flutter study and CLI."""
 from pathlib import Path
@@ -8,13 +8,13 @@ import sys
 import numpy as np
 import pytest
 
-from fmus.beam.linear import to_continuous
-from fmus.beam.modal import modal_analysis
-from fmus.beam.state import BeamState
-from master.case import CaseError, load_case
-from master.linear.build import clamped_reference, flight_params, linearise
-from master.linear.flutter import flutter_search, modes
-from master.results import read_table
+from sharpfmu.beam.linear import to_continuous
+from sharpfmu.beam.modal import modal_analysis
+from sharpfmu.beam.state import BeamState
+from sharpfmu.master.case import CaseError, load_case
+from sharpfmu.master.linear.build import clamped_reference, flight_params, linearise
+from sharpfmu.master.linear.flutter import flutter_search, modes
+from sharpfmu.master.results import read_table
 
 ROOT = Path(__file__).resolve().parents[2]
 GOLAND = load_case(ROOT / "cases" / "goland.toml")
@@ -76,7 +76,7 @@ def test_flutter_study_and_cli_write_the_flutter_point(tmp_path):
     case.write_text(f'[case]\nbase = "{(ROOT / "cases" / "goland.toml").as_posix()}"\n[aero]\nrho = 1.020\n'
                     f'alpha = {float(ALPHA)!r}\n[study]\nrun = ["flutter"]\n'
                     'flutter = { speeds = [160.0, 190.0], omega_max = 200.0, tolerance = 1e-2 }\n')
-    p = subprocess.run([sys.executable, "-m", "master.cli", "flutter", str(case), "--out", str(tmp_path / "out")],
+    p = subprocess.run([sys.executable, "-m", "sharpfmu.master.cli", "flutter", str(case), "--out", str(tmp_path / "out")],
                        capture_output=True, text=True, cwd=ROOT, timeout=600)
     assert p.returncode == 0, p.stderr[-2000:]
     assert "flutter: V_f = 16" in p.stdout
@@ -133,10 +133,10 @@ def test_attitude_enters_as_the_turned_wind():
     force 0.14 % apart) and stays ~0 for a roll about the wind axis, as the nonlinear one does.
     (Rotating the frozen lattice in G with its loads fixed in G instead was 126x off in roll.)"""
     from dataclasses import replace
-    from fmus.common.rotations import crv_to_rotation, rotation_to_quat
-    from fmus.uvlm import UVLM, UVLMInputs
-    from fmus.uvlm.linear import LinearUVLM
-    from master.linear.system import attitude_wind
+    from sharpfmu.common.rotations import crv_to_rotation, rotation_to_quat
+    from sharpfmu.uvlm import UVLM, UVLMInputs
+    from sharpfmu.uvlm.linear import LinearUVLM
+    from sharpfmu.master.linear.system import attitude_wind
     params, dt = flight_params(GOLAND, None, None, np.radians(3.0))
     at_rest = UVLMInputs.at_rest(params)
     lin = LinearUVLM(params, at_rest, dt)

@@ -1,4 +1,4 @@
-"""master.linear.response: time response of the coupled linear system (Sec. IV.C, Eq. 41).
+"""sharpfmu.master.linear.response: time response of the coupled linear system (Sec. IV.C, Eq. 41).
 
 Fast: the loads output closes the structural step exactly, the gust input is the nonlinear
 UVLM's panel average on the reference lattice, the table carries units, and the Goland
@@ -12,14 +12,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fmus.flightdyn.schedules import KINDS, Commands
-from fmus.uvlm import Gust
-from fmus.uvlm.gust import gust_panel_velocity_G
-from master.case import load_case
-from master.linear.build import clamped_reference, flight_params, linearise
-from master.linear.flutter import flutter_search, modes
-from master.linear.response import OutputMap, envelope_rate, input_history, respond
-from master.results import read_table
+from sharpfmu.flightdyn.schedules import KINDS, Commands
+from sharpfmu.uvlm import Gust
+from sharpfmu.uvlm.gust import gust_panel_velocity_G
+from sharpfmu.master.case import load_case
+from sharpfmu.master.linear.build import clamped_reference, flight_params, linearise
+from sharpfmu.master.linear.flutter import flutter_search, modes
+from sharpfmu.master.linear.response import OutputMap, envelope_rate, input_history, respond
+from sharpfmu.master.results import read_table
 
 ROOT = Path(__file__).resolve().parents[2]
 GOLAND, WING_TAIL = ROOT / "cases" / "goland.toml", ROOT / "cases" / "wing_tail.toml"
@@ -108,7 +108,7 @@ def test_elevator_moves_the_linear_wing_tail():
     equals the nonlinear steady UVLM's (measured 1e-4 relative at 1e-3 rad, 2e-4 at 2e-3 rad:
     second order)."""
     from dataclasses import replace
-    from fmus.uvlm import UVLM, UVLMInputs
+    from sharpfmu.uvlm import UVLM, UVLMInputs
     case = load_case(WING_TAIL)
     params, dt = flight_params(case, alpha=0.0)
     state, loads = clamped_reference(case, params, dt)
@@ -135,7 +135,7 @@ def test_elevator_moves_the_linear_wing_tail():
 # -- slow: the FMUs co-simulated -------------------------------------------------------------
 def cosimulate(fmus, start, dt, n_steps, tol=1e-10):
     """Beam R_a, Psi and uvlm F_a (n_steps + 1, n, 3) of the strongly coupled FMUs."""
-    from master.simulate import CoupledSystem
+    from sharpfmu.master.simulate import CoupledSystem
     with CoupledSystem({u: fmus[u] for u in ("beam", "uvlm")}, "strong", start=start, tol=tol, max_passes=40) as s:
         rows = []
         for k in range(n_steps + 1):
@@ -153,7 +153,7 @@ def gust_start(gust, **uvlm):
 
 @pytest.fixture(scope="module")
 def goland_fmus(tmp_path_factory):
-    from master.build import build_case
+    from sharpfmu.master.build import build_case
     return build_case(GOLAND, tmp_path_factory.mktemp("goland"))
 
 

@@ -8,16 +8,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fmus.beam.assembly import BeamSystem
-from fmus.beam.loads import BeamLoads
-from fmus.beam.model import BeamModel, LumpedMass, section_mass_matrix, section_stiffness_matrix
-from fmus.beam.state import BeamState, FrameState
-from fmus.common.rotations import quat_to_rotation
-from master.case import load_case
-from master.mass_properties import mass_properties, write_rigid_case
-from master.results import read_table
-from master.simulate import simulate
-from master.trim import TrimProblem, TrimSettings, trim
+from sharpfmu.beam.assembly import BeamSystem
+from sharpfmu.beam.loads import BeamLoads
+from sharpfmu.beam.model import BeamModel, LumpedMass, section_mass_matrix, section_stiffness_matrix
+from sharpfmu.beam.state import BeamState, FrameState
+from sharpfmu.common.rotations import quat_to_rotation
+from sharpfmu.master.case import load_case
+from sharpfmu.master.mass_properties import mass_properties, write_rigid_case
+from sharpfmu.master.results import read_table
+from sharpfmu.master.simulate import simulate
+from sharpfmu.master.trim import TrimProblem, TrimSettings, trim
 
 ROOT = Path(__file__).resolve().parents[2]
 HALE = ROOT / "cases" / "hale.toml"

@@ -6,14 +6,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fmus.beam.assembly import BeamSystem
-from fmus.beam.modal import modal_analysis
-from fmus.beam.solver import BeamSolver, NewmarkSettings, NewtonSettings
-from fmus.beam.state import BeamState
-from master.case import load_case
-from master.results import column_names, read_table
-from master.run import run_case
-from master.studies import dynamic
+from sharpfmu.beam.assembly import BeamSystem
+from sharpfmu.beam.modal import modal_analysis
+from sharpfmu.beam.solver import BeamSolver, NewmarkSettings, NewtonSettings
+from sharpfmu.beam.state import BeamState
+from sharpfmu.master.case import load_case
+from sharpfmu.master.results import column_names, read_table
+from sharpfmu.master.run import run_case
+from sharpfmu.master.studies import dynamic
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 
@@ -102,7 +102,7 @@ def test_dynamic_history_matches_the_library(api_run, short_case):
 
 def test_cli_run_writes_results_and_plots(short_case, tmp_path):
     out = tmp_path / "out"
-    p = subprocess.run([sys.executable, "-m", "master.cli", "run", str(short_case), "--out", str(out),
+    p = subprocess.run([sys.executable, "-m", "sharpfmu.master.cli", "run", str(short_case), "--out", str(out),
                         "--t-end", "0.008"], capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
     for name in ("static.csv", "static.png", "modal.csv", "modal_shapes.npz", "modal.png", "dynamic.csv",
@@ -119,7 +119,7 @@ def test_failing_step_exits_nonzero_and_keeps_rows(tmp_path):
     case.write_text(FAILING)
     assert NewmarkSettings().max_halvings < 10   # halving the step does not rescue it
     out = tmp_path / "out"
-    p = subprocess.run([sys.executable, "-m", "master.cli", "run", str(case), "--out", str(out), "--quiet",
+    p = subprocess.run([sys.executable, "-m", "sharpfmu.master.cli", "run", str(case), "--out", str(out), "--quiet",
                         "--no-plots"], capture_output=True, text=True, timeout=120)
     assert p.returncode == 1
     assert "dynamic: step 4 of 10 (t = 0.006 s -> 0.008 s) failed" in p.stderr

@@ -1,5 +1,5 @@
-"""master.ssp: the SSP file of a case run in libcosim (its own master) agrees with
-master.simulate in Jacobi mode (no predictor); libcosim reads the beam's initial outputs
+"""sharpfmu.master.ssp: the SSP file of a case run in libcosim (its own master) agrees with
+sharpfmu.master.simulate in Jacobi mode (no predictor); libcosim reads the beam's initial outputs
 in initialization mode (the FMI base publishes them there)."""
 import json
 from pathlib import Path
@@ -10,9 +10,9 @@ import zipfile
 import numpy as np
 import pytest
 
-from master.build import build_case
-from master.simulate import CoupledSystem
-from master.ssp import SSD, step_size
+from sharpfmu.master.build import build_case
+from sharpfmu.master.simulate import CoupledSystem
+from sharpfmu.master.ssp import SSD, step_size
 
 ROOT = Path(__file__).resolve().parents[2]
 STEPS = 5

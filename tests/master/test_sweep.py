@@ -1,4 +1,4 @@
-"""master.sweep: every point once, failures recorded, the table written as points finish,
+"""sharpfmu.master.sweep: every point once, failures recorded, the table written as points finish,
 for the serial, process-pool and dask executors; the trim study through it."""
 import importlib.util
 from pathlib import Path
@@ -7,10 +7,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from master.case import Case, CaseError, load_case
-from master.results import read_table
-from master.run import run_case
-from master.sweep import Dask, Grid, Processes, Serial, make_executor, run_sweep
+from sharpfmu.master.case import Case, CaseError, load_case
+from sharpfmu.master.results import read_table
+from sharpfmu.master.run import run_case
+from sharpfmu.master.sweep import Dask, Grid, Processes, Serial, make_executor, run_sweep
 from sweep_points import bad_result, crash, interrupted, toy
 from sweep_threads import compiles, threads
 
@@ -165,10 +165,10 @@ def test_case_sweep_keys_are_validated(study, message):
 
 
 def test_cli_workers_and_scheduler_reach_the_run(monkeypatch):
-    import master.run
-    from master.cli import main
+    import sharpfmu.master.run
+    from sharpfmu.master.cli import main
     seen = {}
-    monkeypatch.setattr(master.run, "run_case", lambda *a, **k: seen.update(k) or SimpleNamespace(files={}, wall_time={}))
+    monkeypatch.setattr(sharpfmu.master.run, "run_case", lambda *a, **k: seen.update(k) or SimpleNamespace(files={}, wall_time={}))
     assert main(["run", "x.toml", "--workers", "3", "--scheduler", "tcp://h:8786"]) == 0
     assert (seen["workers"], seen["scheduler"]) == (3, "tcp://h:8786")
     assert main(["run", "x.toml"]) == 0 and (seen["workers"], seen["scheduler"]) == (None, None)

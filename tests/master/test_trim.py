@@ -1,4 +1,4 @@
-"""Trim of the free-flying HALE (master.trim): equilibrium, linear vs nonlinear, no-trim message, CLI."""
+"""Trim of the free-flying HALE (sharpfmu.master.trim): equilibrium, linear vs nonlinear, no-trim message, CLI."""
 import json
 import subprocess
 import sys
@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from master.case import load_case
-from master.studies.trim import sweep
-from master.simulate import start_values
-from master.trim import TrimError, TrimProblem, TrimSettings, trim
+from sharpfmu.master.case import load_case
+from sharpfmu.master.studies.trim import sweep
+from sharpfmu.master.simulate import start_values
+from sharpfmu.master.trim import TrimError, TrimProblem, TrimSettings, trim
 
 ROOT = Path(__file__).resolve().parents[2]
 HALE = load_case(ROOT / "cases" / "hale.toml")
@@ -111,7 +111,7 @@ def test_newton_and_fixed_point_trims_agree(flexible):
 
 @pytest.mark.slow
 def test_newton_trims_the_linear_hale_near_divergence():
-    """sigma = 0.5, 51.84 m/s = 0.92 V_D (V_D = 56.08 m/s, master.aeroelastic.divergence of the HALE
+    """sigma = 0.5, 51.84 m/s = 0.92 V_D (V_D = 56.08 m/s, sharpfmu.master.aeroelastic.divergence of the HALE
     clamped at the wing root) from the 43.2 m/s trim: the fixed point stalls (load residual 1.7e-3
     after 50 iterations), Newton trims; past V_D the trim Newton finds is refused."""
     fast = replace(HALE, aero=replace(HALE.aero, V_inf=43.2))
@@ -141,7 +141,7 @@ def test_trim_needs_free_flight():
 
 
 def test_trim_settings_reject_bad_variant():
-    from master.case.reader import CaseError
+    from sharpfmu.master.case.reader import CaseError
     text = (ROOT / "cases" / "hale.toml").read_text().replace('variants = ["linear", "nonlinear"]',
                                                              'variants = ["rigid"]')
     with pytest.raises(CaseError, match="study.trim.variants"):
@@ -150,7 +150,7 @@ def test_trim_settings_reject_bad_variant():
 
 def test_cli_trim_writes_simulate_start_values(tmp_path):
     out = tmp_path / "trim.json"
-    p = subprocess.run([sys.executable, "-m", "master.cli", "trim", str(ROOT / "cases" / "hale.toml"),
+    p = subprocess.run([sys.executable, "-m", "sharpfmu.master.cli", "trim", str(ROOT / "cases" / "hale.toml"),
                         "--sigma", "1e-5", "--linear", "--out", str(out)], capture_output=True, text=True, cwd=ROOT)
     assert p.returncode == 0, p.stderr
     assert "linear trim in" in p.stdout

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from fmus.uvlm import UVLM, UVLMInputs
+from sharpfmu.uvlm import UVLM, UVLMInputs
 from wings import rectangular_wing, steady
 
 M, N, DT = 6, 12, 1.0 / 60.0

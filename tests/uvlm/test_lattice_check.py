@@ -1,12 +1,12 @@
-"""A lattice that crosses itself is refused (fmus.uvlm.lattice.check_geometry); a smooth
+"""A lattice that crosses itself is refused (sharpfmu.uvlm.lattice.check_geometry); a smooth
 deformed lattice (cosine spacing, twist, camber, flap) is accepted."""
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from fmus.uvlm import UVLM, UVLMInputs, UVLMParams, rectangular_surface
-from fmus.uvlm.lattice import check_geometry, panel_normals_and_areas
+from sharpfmu.uvlm import UVLM, UVLMInputs, UVLMParams, rectangular_surface
+from sharpfmu.uvlm.lattice import check_geometry, panel_normals_and_areas
 
 from wings import rectangular_wing
 

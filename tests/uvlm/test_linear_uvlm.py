@@ -1,9 +1,9 @@
-"""Linearised discrete-time UVLM (fmus/uvlm/linear.py) against the nonlinear UVLM and theory.
+"""Linearised discrete-time UVLM (src/sharpfmu/uvlm/linear.py) against the nonlinear UVLM and theory.
 
 Murua, Hesse, Palacios & Graham (SHARP), Sec. IV.C: linearisation about a steady reference
 with the boundary condition on the frozen reference lattice, a prescribed wake and dead
 aerodynamic loads; states Gamma_b, Gamma_w, Gamma_b_dot (Eq. 41). The nonlinear UVLM
-(fmus/uvlm/solver.py) is the reference: where the assumptions are exact (a reference without
+(src/sharpfmu/uvlm/solver.py) is the reference: where the assumptions are exact (a reference without
 lift, or inputs that move no lattice point) the two must agree to second order in the
 perturbation.
 """
@@ -16,8 +16,8 @@ import scipy.sparse.linalg
 from test_unsteady import harmonic_response, theodorsen_CL
 from wings import quasi_2d, rectangular_wing
 
-from fmus.uvlm import UVLM, Gust, UVLMInputs
-from fmus.uvlm.linear import LinearUVLM
+from sharpfmu.uvlm import UVLM, Gust, UVLMInputs
+from sharpfmu.uvlm.linear import LinearUVLM
 
 EPS = (1e-4, 2e-4)
 OMEGA = 2 * np.pi * 2.0  # rad/s, k = omega c / (2 U) = 0.63 at U = 10 m/s
@@ -305,7 +305,7 @@ def test_goland_lattice_builds_in_seconds(tmp_path):
     import time
     from pathlib import Path
 
-    from master.case import load_case
+    from sharpfmu.master.case import load_case
     text = Path(__file__).parents[2].joinpath("cases", "goland.toml").read_text()
     for old, new in (("n_elem = 16", "n_elem = 32"), ("M = 8", "M = 16"), ("wake_rows = 60", "wake_rows = 160")):
         assert old in text
@@ -326,8 +326,8 @@ def test_at_flight_equals_a_model_built_at_that_speed():
     """LinearUVLM.at_flight(V, rho): with dt = c / (M V) only velocities, circulations and loads
     scale (V, rho V^2); every matrix equals that of a model built at (V, rho) to round-off
     (Goland lattice at alpha = 3 deg, 150 -> 190 m/s, rho 1.02 -> 0.9)."""
-    from master.case import load_case
-    from master.linear.build import flight_params
+    from sharpfmu.master.case import load_case
+    from sharpfmu.master.linear.build import flight_params
     case = load_case(Path(__file__).resolve().parents[2] / "cases" / "goland.toml")
     p0, dt0 = flight_params(case, 150.0, 1.02, np.radians(3.0))
     p1, dt1 = flight_params(case, 190.0, 0.9, np.radians(3.0))

@@ -4,9 +4,9 @@ import pickle
 import numpy as np
 import pytest
 
-from fmus.common.rotations import crv_to_rotation, rotation_to_crv, rotation_to_quat
-from fmus.uvlm import UVLM, Gust, UVLMInputs, UVLMParams, rectangular_surface
-from fmus.uvlm.kernels import induced_velocity
+from sharpfmu.common.rotations import crv_to_rotation, rotation_to_crv, rotation_to_quat
+from sharpfmu.uvlm import UVLM, Gust, UVLMInputs, UVLMParams, rectangular_surface
+from sharpfmu.uvlm.kernels import induced_velocity
 from wings import rectangular_wing, run, steady
 
 

@@ -68,7 +68,7 @@ def test_matches_pterasoftware_steady_ring_vlm():
 def test_parabolic_camber_zero_lift_angle():
     """Thin-aerofoil theory: parabolic camber z = 4 h x (1 - x) has alpha_0 = -2h, so at
     alpha = 0 the quasi-2-D lattice gives CL = CL_alpha * 2h (within 3 %)."""
-    from fmus.uvlm import UVLMParams, rectangular_surface
+    from sharpfmu.uvlm import UVLMParams, rectangular_surface
     h = 0.02
     flat = rectangular_wing(1000, 8, 8, wake_rows=20)
     cambered = rectangular_surface("wing", np.arange(9), 1.0, 8, elastic_axis=0.0,

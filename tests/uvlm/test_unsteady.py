@@ -9,8 +9,8 @@ import functools
 import numpy as np
 import pytest
 
-from fmus.uvlm import Gust, UVLMInputs
-from fmus.uvlm.gust import gust_panel_velocity_G
+from sharpfmu.uvlm import Gust, UVLMInputs
+from sharpfmu.uvlm.gust import gust_panel_velocity_G
 from wings import quasi_2d, run, steady
 
 M = 8

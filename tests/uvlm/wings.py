@@ -1,7 +1,7 @@
 """Shared test cases: flat rectangular wings on a straight beam along y_a."""
 import numpy as np
 
-from fmus.uvlm import UVLM, UVLMInputs, UVLMParams, rectangular_surface, span_stations
+from sharpfmu.uvlm import UVLM, UVLMInputs, UVLMParams, rectangular_surface, span_stations
 
 
 def rectangular_wing(AR, M, N, alpha=np.radians(5.0), chord=1.0, span_spacing="uniform",

@@ -1,1 +1,0 @@
-"""One module per study kind of ``[study]``; each exposes ``run(run: Run)`` (see master.run)."""

@@ -1,0 +1,83 @@
+"""Integral quantities of a beam state: total momenta (Eq. 26), kinetic and strain energy."""
+import numpy as np
+
+from sharpfmu.common.rotations import crv_equivalent_near, crv_tangent, crv_to_rotation, quat_to_rotation
+
+
+def _mv(A, x):
+    return np.einsum("...ij,...j->...i", A, x)
+
+
+def unwrap_element_crv(Psi):
+    """Element CRVs (p, e, nn, 3) made continuous across |Psi| = pi (as the kernels do)."""
+    return np.concatenate([Psi[..., :1, :], crv_equivalent_near(Psi[..., 1:, :], Psi[..., :1, :])], axis=-2)
+
+
+def section_velocities(Psi, R, Rd, Psid, v_a, omega_a):
+    """Inertial velocities of Eq. (14) in the node triad: ``(C_aB, T, V_B, Omega_B)``; the
+    frame velocities (p, 3) broadcast over the points (p, ..., 3)."""
+    shape = v_a.shape[:1] + (1,) * (R.ndim - 2) + (3,)
+    v, w = v_a.reshape(shape), omega_a.reshape(shape)
+    C_aB = crv_to_rotation(Psi)
+    T = crv_tangent(Psi)
+    V = np.einsum("...ji,...j->...i", C_aB, Rd + np.cross(w, R) + v)
+    Omega = _mv(T, Psid) + np.einsum("...ji,...j->...i", C_aB, w)
+    return C_aB, T, V, Omega
+
+
+def element_strains(stiff, q):
+    """Strains ``[gamma; kappa]`` of Eqs. (10)-(12) at the reduced points, (p, e, g, 6)."""
+    R, Psi = q[..., :3], unwrap_element_crv(q[..., 3:])
+    Psi_g = np.einsum("gn,penk->pegk", stiff.N, Psi)
+    Psi_p = np.einsum("egn,penk->pegk", stiff.dN_ds, Psi)
+    R_p = np.einsum("egn,penk->pegk", stiff.dN_ds, R)
+    CR_p = np.einsum("...ji,...j->...i", crv_to_rotation(Psi_g), R_p)
+    return np.concatenate([CR_p - stiff.R0p_a, _mv(crv_tangent(Psi_g), Psi_p)], axis=-1)
+
+
+def _points(system, state):
+    """Velocities and 6x6 mass at every inertia point and lumped mass, with weights."""
+    s, conn = system, system.model.connectivity
+    q, qd = state.q[None, conn], state.qd[None, conn]
+    R, Psi = q[..., :3], unwrap_element_crv(q[..., 3:])
+    interp = lambda X: np.einsum("gn,penk->pegk", s.inert.N, X)[0].reshape(-1, 3)  # noqa: E731
+    w = np.concatenate([s.inert.wJ.ravel(), np.ones(system.model.n_nodes)])
+    M = np.concatenate([s.M_B.reshape(-1, 6, 6), s.M_lumped])
+    R_pts = np.concatenate([interp(R), state.q[:, :3]])
+    Psi_pts = np.concatenate([interp(Psi), state.q[:, 3:]])
+    Rd = np.concatenate([interp(qd[..., :3]), state.qd[:, :3]])
+    Psid = np.concatenate([interp(qd[..., 3:]), state.qd[:, 3:]])
+    f = state.frame
+    C_aB, _, V, Omega = section_velocities(Psi_pts[None], R_pts[None], Rd[None], Psid[None],
+                                           f.v_a[None], f.omega_a[None])
+    return w, M, R_pts, C_aB[0], V[0], Omega[0]
+
+
+def momenta_a(system, state):
+    """Total linear momentum ``P_a`` and angular momentum ``H_a`` about the origin of a (Eq. 26)."""
+    w, M, R, C_aB, V, Omega = _points(system, state)
+    PH = np.einsum("kij,kj->ki", M, np.concatenate([V, Omega], axis=1))
+    P_a = np.einsum("kij,kj->ki", C_aB, PH[:, :3])
+    H_a = np.cross(R, P_a) + np.einsum("kij,kj->ki", C_aB, PH[:, 3:])
+    return (w[:, None] * P_a).sum(0), (w[:, None] * H_a).sum(0)
+
+
+def momenta_G(system, state):
+    """Linear momentum and angular momentum about the origin of G, in G components."""
+    P_a, H_a = momenta_a(system, state)
+    C_Ga = quat_to_rotation(state.frame.quat)
+    P_G = C_Ga @ P_a
+    return P_G, C_Ga @ H_a + np.cross(state.p_G, P_G)
+
+
+def kinetic_energy(system, state):
+    """``1/2 sum w [V; Omega]^T M [V; Omega]`` over the sections and lumped masses [J]."""
+    w, M, _, _, V, Omega = _points(system, state)
+    x = np.concatenate([V, Omega], axis=1)
+    return 0.5 * float(np.sum(w * np.einsum("ki,kij,kj->k", x, M, x)))
+
+
+def strain_energy(system, state):
+    """``1/2 int [gamma; kappa]^T S [gamma; kappa] ds`` (Eqs. 10-12, 18) [J]."""
+    strain = element_strains(system.stiff, state.q[None, system.model.connectivity])[0]
+    return 0.5 * float(np.sum(system.stiff.wJ * np.einsum("egi,egij,egj->eg", strain, system.S_B, strain)))

@@ -1,0 +1,218 @@
+"""Numba kernels: element and nodal residuals of Eq. (31) and their complex-step Jacobians.
+
+Residual convention ``r = Q_inertia + Q_gyr + Q_stif - Q_ext`` (Eq. 31), per node
+``[r_R (3, in a), r_Psi (3, conjugate to the CRV)]`` and rigid-body rows
+``[r_v, r_omega]`` (3 + 3, in a) of frame a:
+
+* internal forces from the strains of Eqs. (10)-(12) and Eq. (18), with the variations
+  ``d(C^{Ba} R') = C^{Ba} dR' + (C^{Ba} R')~ T dPsi`` and ``d(T Psi') = T dPsi' + A dPsi``;
+* section inertia ``(d/dt + Omega~) P_B`` and ``(d/dt + Omega~) H_B + V~ P_B`` with the
+  momenta of Eq. (19) and the velocities of Eq. (14), weighted by ``dR`` and by the
+  virtual rotation ``dPhi_B = T dPsi`` (Eq. 25);
+* rigid-body rows ``(d/dt + omega~) P_a - F_a`` and ``(d/dt + omega~) H_a + v~ P_a - M_a``
+  (Eq. 27 with the momenta of Eq. 26 about the origin of a; ``v~ P_a`` because that
+  origin moves).
+
+Each Jacobian column is one complex-step evaluation of the element with a perturbation
+``(dq, dqd, dqdd) = (c_q, c_qd, c_qdd) i h`` of one local DOF (rigid DOFs: ``(dv, dv_dot)
+= (c_qd, c_qdd) i h``), exact to round-off.
+"""
+import numpy as np
+from numba import njit
+
+from sharpfmu.common.crv_kernels import (add, axpy, coefficients, cross, dtan, dtan_t, equivalent_near, rot, rot_t,
+                                     scale, sub, tan, tan_t)
+
+_H = 1e-30
+
+
+@njit(cache=True, inline="always")
+def _mv6(M, a, b):
+    """``M [a; b]`` for a 6x6 array M and 3-tuples a, b; returns two 3-tuples."""
+    return ((_dot6(M, 0, a, b), _dot6(M, 1, a, b), _dot6(M, 2, a, b)),
+            (_dot6(M, 3, a, b), _dot6(M, 4, a, b), _dot6(M, 5, a, b)))
+
+
+@njit(cache=True, inline="always")
+def _dot6(M, i, a, b):
+    return M[i, 0] * a[0] + M[i, 1] * a[1] + M[i, 2] * a[2] + M[i, 3] * b[0] + M[i, 4] * b[1] + M[i, 5] * b[2]
+
+
+@njit(cache=True, inline="always")
+def _row(X, i, k):
+    """3-tuple ``X[i, k:k+3]``."""
+    return (X[i, k], X[i, k + 1], X[i, k + 2])
+
+
+@njit(cache=True, inline="always")
+def _acc(r, k, x):
+    r[k] += x[0]
+    r[k + 1] += x[1]
+    r[k + 2] += x[2]
+
+
+@njit(cache=True)
+def section_dynamics(Psi, R, Rd, Rdd, Psid, Psidd, MB, rb, g_a):
+    """Inertia minus gravity per unit length (or per point mass) in the node triad B.
+
+    Returns ``(co, e_lin, e_ang)`` (``co`` the CRV coefficients of Psi) with
+    ``e_lin = dP/dt + Omega~P - f_g`` and ``e_ang = dH/dt + Omega~H + V~P - m_g``;
+    ``rb = [v_a, omega_a, v_a_dot, omega_a_dot]`` (12,).
+    """
+    v, w, vd, wd = _row(rb, 0, 0), _row(rb, 0, 3), _row(rb, 0, 6), _row(rb, 0, 9)
+    co = coefficients(Psi)
+    omega_rel = tan(co, Psi, Psid)
+    V = rot_t(co, Psi, add(add(Rd, cross(w, R)), v))
+    w_B = rot_t(co, Psi, w)
+    Omega = add(omega_rel, w_B)
+    V_dot = sub(rot_t(co, Psi, add(add(add(Rdd, cross(wd, R)), cross(w, Rd)), vd)), cross(omega_rel, V))
+    Omega_dot = add(add(dtan(co, Psi, Psid, Psid), tan(co, Psi, Psidd)),
+                    sub(rot_t(co, Psi, wd), cross(omega_rel, w_B)))
+    P, H = _mv6(MB, V, Omega)
+    P_dot, H_dot = _mv6(MB, V_dot, Omega_dot)
+    f_g, m_g = _mv6(MB, rot_t(co, Psi, g_a), (0j, 0j, 0j))
+    e_lin = sub(add(P_dot, cross(Omega, P)), f_g)
+    e_ang = sub(add(add(H_dot, cross(Omega, H)), cross(V, P)), m_g)
+    return co, e_lin, e_ang
+
+
+@njit(cache=True)
+def _element(Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a, r, Psi_work):
+    """Residual of one element into r (6 nn + 6, zeroed here); nodal arrays (nn, 6);
+    ``Psi_work`` (nn, 3) receives the element-continuous CRVs."""
+    nn = q.shape[0]
+    r[:] = 0
+    ref = _row(q, 0, 3)
+    for j in range(nn):
+        Psi_work[j] = equivalent_near(_row(q, j, 3), ref)
+    z = (0j, 0j, 0j)
+    for g in range(Ns.shape[0]):
+        Pg, Pp, Rp = z, z, z
+        for j in range(nn):
+            Pg = axpy(Ns[g, j], _row(Psi_work, j, 0), Pg)
+            Pp = axpy(dNs[g, j], _row(Psi_work, j, 0), Pp)
+            Rp = axpy(dNs[g, j], _row(q, j, 0), Rp)
+        co = coefficients(Pg)
+        CRp = rot_t(co, Pg, Rp)
+        F, M = _mv6(SB[g], sub(CRp, _row(R0p, g, 0)), tan(co, Pg, Pp))
+        f_R = scale(wJs[g], rot(co, Pg, F))
+        f_N = scale(wJs[g], add(tan_t(co, Pg, cross(F, CRp)), dtan_t(co, Pg, Pp, M)))
+        f_dN = scale(wJs[g], tan_t(co, Pg, M))
+        for j in range(nn):
+            _acc(r, 6 * j, scale(dNs[g, j], f_R))
+            _acc(r, 6 * j + 3, axpy(Ns[g, j], f_N, scale(dNs[g, j], f_dN)))
+    for g in range(Nm.shape[0]):
+        Pg, R, Rd, Rdd, Pd, Pdd = z, z, z, z, z, z
+        for j in range(nn):
+            N = Nm[g, j]
+            Pg = axpy(N, _row(Psi_work, j, 0), Pg)
+            R = axpy(N, _row(q, j, 0), R)
+            Rd = axpy(N, _row(qd, j, 0), Rd)
+            Rdd = axpy(N, _row(qdd, j, 0), Rdd)
+            Pd = axpy(N, _row(qd, j, 3), Pd)
+            Pdd = axpy(N, _row(qdd, j, 3), Pdd)
+        co, e_lin, e_ang = section_dynamics(Pg, R, Rd, Rdd, Pd, Pdd, MB[g], rb, g_a)
+        lin_a = scale(wJm[g], rot(co, Pg, e_lin))
+        ang_T = scale(wJm[g], tan_t(co, Pg, e_ang))
+        for j in range(nn):
+            _acc(r, 6 * j, scale(Nm[g, j], lin_a))
+            _acc(r, 6 * j + 3, scale(Nm[g, j], ang_T))
+        _acc(r, 6 * nn, lin_a)
+        _acc(r, 6 * nn + 3, add(cross(R, lin_a), scale(wJm[g], rot(co, Pg, e_ang))))
+
+
+@njit(cache=True)
+def _node(ML, has_mass, q, qd, qdd, rb, g_a, F_a, F_B, r):
+    """Residual of the lumped mass (if ``has_mass``) and nodal loads of one node into r (12):
+    [node, rigid]."""
+    Psi, R = _row(q, 0, 3), _row(q, 0, 0)
+    if has_mass:
+        co, e_lin, e_ang = section_dynamics(Psi, R, _row(qd, 0, 0), _row(qdd, 0, 0), _row(qd, 0, 3),
+                                            _row(qdd, 0, 3), ML, rb, g_a)
+    else:
+        co, e_lin, e_ang = coefficients(Psi), (0j, 0j, 0j), (0j, 0j, 0j)
+    lin_a = sub(rot(co, Psi, sub(e_lin, _row(F_B, 0, 0))), _row(F_a, 0, 0))
+    ang_B = sub(sub(e_ang, _row(F_B, 0, 3)), rot_t(co, Psi, _row(F_a, 0, 3)))
+    r[:] = 0
+    _acc(r, 0, lin_a)
+    _acc(r, 3, tan_t(co, Psi, ang_B))
+    _acc(r, 6, lin_a)
+    _acc(r, 9, add(cross(R, lin_a), rot(co, Psi, ang_B)))
+
+
+@njit(cache=True)
+def element_blocks(conn, Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a, coef, with_jacobian):
+    """Residuals (e, 6 nn + 6) and, if asked, Jacobian blocks (e, 6 nn + 6, 6 nn + 6) of all
+    elements; ``coef = (c_q, c_qd, c_qdd)`` weights the complex-step perturbation. Serial: a
+    numba parallel loop halves the Jacobian on an idle 2-core machine but stalls ~20 ms per
+    call when the cores are busy (measured), against 0.1-1.5 ms serial."""
+    ne, nn = conn.shape
+    nl = 6 * nn + 6
+    res = np.zeros((ne, nl))
+    jac = np.zeros((ne, nl, nl) if with_jacobian else (0, nl, nl))
+    ga = (g_a[0] + 0j, g_a[1] + 0j, g_a[2] + 0j)
+    for e in range(ne):
+        qe = np.zeros((3, nn, 6), dtype=np.complex128)
+        for j in range(nn):
+            qe[0, j] = q[conn[e, j]]
+            qe[1, j] = qd[conn[e, j]]
+            qe[2, j] = qdd[conn[e, j]]
+        rbe = np.zeros((1, 12), dtype=np.complex128)
+        rbe[0] = rb
+        r = np.zeros(nl, dtype=np.complex128)
+        work = np.zeros((nn, 3), dtype=np.complex128)
+        _element(Ns, dNs[e], wJs[e], SB[e], R0p[e], Nm, wJm[e], MB[e], qe[0], qe[1], qe[2], rbe, ga, r, work)
+        res[e] = r.real
+        if with_jacobian:
+            for col in range(nl):
+                if col < 6 * nn:
+                    j, k = col // 6, col % 6
+                    for d in range(3):
+                        qe[d, j, k] += coef[d] * _H * 1j
+                    _element(Ns, dNs[e], wJs[e], SB[e], R0p[e], Nm, wJm[e], MB[e], qe[0], qe[1], qe[2], rbe, ga, r, work)
+                    for d in range(3):
+                        qe[d, j, k] = qe[d, j, k].real
+                else:
+                    k = col - 6 * nn
+                    rbe[0, k] += coef[1] * _H * 1j
+                    rbe[0, 6 + k] += coef[2] * _H * 1j
+                    _element(Ns, dNs[e], wJs[e], SB[e], R0p[e], Nm, wJm[e], MB[e], qe[0], qe[1], qe[2], rbe, ga, r, work)
+                    rbe[0] = rb
+                for i in range(nl):
+                    jac[e, i, col] = r[i].imag / _H
+    return res, jac
+
+
+@njit(cache=True)
+def node_blocks(ML, q, qd, qdd, rb, g_a, F_a, F_B, coef, with_jacobian):
+    """Residuals (n, 12) and, if asked, Jacobian blocks (n, 12, 12) of every node."""
+    n = q.shape[0]
+    res = np.zeros((n, 12))
+    jac = np.zeros((n, 12, 12) if with_jacobian else (0, 12, 12))
+    ga = (g_a[0] + 0j, g_a[1] + 0j, g_a[2] + 0j)
+    x = np.zeros((3, 1, 6), dtype=np.complex128)
+    rbc = np.zeros((1, 12), dtype=np.complex128)
+    r = np.zeros(12, dtype=np.complex128)
+    for i in range(n):
+        has_mass = ML[i].any()
+        if not (has_mass or F_a[i].any() or F_B[i].any()):
+            continue
+        x[0, 0], x[1, 0], x[2, 0] = q[i], qd[i], qdd[i]
+        rbc[0] = rb
+        Fa, FB = F_a[i:i + 1].astype(np.complex128), F_B[i:i + 1].astype(np.complex128)
+        _node(ML[i], has_mass, x[0], x[1], x[2], rbc, ga, Fa, FB, r)
+        res[i] = r.real
+        if with_jacobian:
+            for col in range(12):
+                if col < 6:
+                    for d in range(3):
+                        x[d, 0, col] += coef[d] * _H * 1j
+                else:
+                    rbc[0, col - 6] += coef[1] * _H * 1j
+                    rbc[0, col] += coef[2] * _H * 1j
+                _node(ML[i], has_mass, x[0], x[1], x[2], rbc, ga, Fa, FB, r)
+                x[0, 0], x[1, 0], x[2, 0] = q[i], qd[i], qdd[i]
+                rbc[0] = rb
+                for k in range(12):
+                    jac[i, k, col] = r[k].imag / _H
+    return res, jac

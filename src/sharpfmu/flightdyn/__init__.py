@@ -1,0 +1,16 @@
+"""Flight dynamics around the structure (SHARP Eqs. 28-29, Sec. V.D); no FMI imports.
+
+Public API: ``isa``, ``Atmosphere`` (atmosphere), ``Commands``, ``KINDS`` (schedules),
+``Propulsion``, ``RigidBody``, ``RigidBodyParams``, ``RigidState`` (rigid_body),
+``inertial``, ``euler_321``, ``euler_321_to_quat`` (kinematics), ``FlightDynamics``,
+``FlightModel`` (vehicle). The FMU wraps it in ``src/sharpfmu/flightdyn/fmu.py``.
+"""
+from sharpfmu.flightdyn.atmosphere import Atmosphere, isa
+from sharpfmu.flightdyn.kinematics import euler_321, euler_321_to_quat, inertial
+from sharpfmu.flightdyn.propulsion import Propulsion
+from sharpfmu.flightdyn.rigid_body import RigidBody, RigidBodyParams, RigidState
+from sharpfmu.flightdyn.schedules import KINDS, Commands
+from sharpfmu.flightdyn.vehicle import FlightDynamics, FlightModel
+
+__all__ = ["Atmosphere", "isa", "euler_321", "euler_321_to_quat", "inertial", "Propulsion", "RigidBody",
+           "RigidBodyParams", "RigidState", "KINDS", "Commands", "FlightDynamics", "FlightModel"]

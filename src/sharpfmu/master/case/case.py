@@ -1,0 +1,180 @@
+"""The ``Case``: a validated case file and the library objects built from it."""
+import json
+import tomllib
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from sharpfmu.beam.model import BeamModel
+from sharpfmu.master.case.aero import Aero, parse_aero
+from sharpfmu.master.case.boundary import Boundary, parse_boundary
+from sharpfmu.master.case.engines import parse_engine
+from sharpfmu.master.case.flight import SECTIONS as FLIGHT_SECTIONS, Flight, parse_flight
+from sharpfmu.master.case.histories import parse_histories
+from sharpfmu.master.case.loads import Gravity, assemble_loads, parse_gravity, parse_load
+from sharpfmu.master.case.masses import parse_lumped_mass
+from sharpfmu.master.case.reader import CaseError, Table
+from sharpfmu.master.case.sections import parse_section
+from sharpfmu.master.case.structure import Structure, build_structure
+from sharpfmu.master.case.surfaces import parse_surfaces
+from sharpfmu.master.case.study import Study, parse_study
+
+
+# top-level tables of a case file, in the order they are read
+SECTIONS = ("case", "structure", "sections", "points", "beams", "lumped_masses", "engines", "boundary",
+            "histories", "loads", "gravity", "surfaces", "aero", "study") + FLIGHT_SECTIONS
+
+
+@dataclass(frozen=True)
+class Case:
+    """A structural case. Build the solver inputs with ``beam_model()`` and ``beam_loads(t)``.
+
+    ``structure``: numbered nodes/elements and node names; ``lumped_masses``: LumpedMass
+    tuple; ``engines``: Engine tuple (follower thrust forces);
+    ``boundary``: clamped nodes or free-flight reference node; ``loads``: NodalLoad
+    tuple; ``histories``: {name: history with ``factor(t)``}; ``gravity``; ``study``;
+    ``surfaces``: sharpfmu.uvlm Surface tuple, ``controls``: their control names (input order),
+    ``aero``: flight condition and UVLM settings (None without surfaces).
+    """
+    name: str
+    description: str
+    path: Path | None
+    structure: Structure
+    lumped_masses: tuple
+    engines: tuple
+    boundary: Boundary
+    loads: tuple
+    histories: dict
+    gravity: Gravity
+    study: Study
+    surfaces: tuple = ()
+    controls: tuple = ()
+    aero: Aero | None = None
+    flight: Flight = Flight()
+
+    @classmethod
+    def from_toml(cls, path):
+        """Read and validate the case file at ``path`` (with its ``[case] base`` merged in)."""
+        path = Path(path)
+        return cls.from_dict(read_document(path), default_name=path.stem, path=path)
+
+    @classmethod
+    def from_string(cls, text, default_name="case"):
+        """Read and validate case-file text (TOML)."""
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise CaseError(f"case: not valid TOML: {exc}") from None
+        return cls.from_dict(data, default_name=default_name)
+
+    @classmethod
+    def from_dict(cls, data, default_name="case", path=None):
+        """Validate a parsed TOML document."""
+        root = Table(data)
+        root.allow(SECTIONS)
+        head = root.table("case", {})
+        name = head.string("name", default_name)
+        description = head.string("description", "")
+        head.string("units", "SI", choices=("SI",))
+        head.done()
+        sections = {}
+        for sec_name, t in root.tables("sections").items():
+            sections[sec_name] = parse_section(t)
+        structure = build_structure(root, sections)
+        histories = parse_histories(root)
+        surfaces, controls = parse_surfaces(root, structure)
+        boundary = parse_boundary(root.table("boundary"), structure)
+        case = cls(name=name, description=description, path=path, structure=structure,
+                   lumped_masses=tuple(parse_lumped_mass(t, structure) for t in root.table_list("lumped_masses")),
+                   engines=tuple(parse_engine(t, structure) for t in root.table_list("engines")),
+                   boundary=boundary,
+                   loads=tuple(parse_load(t, structure, histories) for t in root.table_list("loads")),
+                   histories=histories, gravity=parse_gravity(root), study=parse_study(root, boundary.free_flight),
+                   surfaces=surfaces, controls=controls, aero=parse_aero(root, surfaces))
+        case = replace(case, flight=parse_flight(root, case))
+        root.done()
+        return case
+
+    def node(self, ref):
+        """Global node index of a reference such as ``"wing.end"`` or ``"hub"``."""
+        return self.structure.node(ref)
+
+    def beam_model(self, sigma=None):
+        """The BeamModel with the flexibility parameter ``sigma`` applied (BeamModel.scaled;
+        default: structure.stiffness_scale)."""
+        s = self.structure
+        model = BeamModel(R0_a=s.R0_a, connectivity=s.connectivity, y_ref_a=s.y_ref_a, S=s.S, M_cs=s.M_cs,
+                          lumped=self.lumped_masses, clamped=self.boundary.nodes, name=self.name,
+                          sigma_scaled=s.sigma_scaled)
+        return model.scaled(s.stiffness_scale if sigma is None else sigma)
+
+    def beam_loads(self, t=None, thrust=None):
+        """BeamLoads at time ``t`` [s] (loads times their history factors; None: full loads),
+        with the engines' follower thrust (``thrust`` [N] per engine, default nominal)."""
+        loads = assemble_loads(self.loads, self.gravity, self.histories, self.structure.n_nodes, t)
+        if not self.engines:
+            return loads
+        return replace(loads, follower_B=loads.follower_B + self.engine_loads(thrust))
+
+    def engine_loads(self, thrust=None):
+        """Follower force/moment (n_nodes, 6) of the engines for ``thrust`` [N] per engine."""
+        thrust = [e.thrust for e in self.engines] if thrust is None else thrust
+        if len(thrust) != len(self.engines):
+            raise ValueError(f"thrust: {len(thrust)} values for {len(self.engines)} engines")
+        out = np.zeros((self.structure.n_nodes, 6))
+        for engine, T in zip(self.engines, thrust):
+            out[engine.node] += engine.follower_load(T)
+        return out
+
+    def uvlm_params(self):
+        """sharpfmu.uvlm UVLMParams of the surfaces on the reference beam nodes (case's [aero])."""
+        return self.aero.uvlm_params(self.surfaces, self.structure.R0_a)
+
+    def total_mass(self):
+        """Beam mass (sum of m L per element) plus lumped masses [kg]."""
+        s = self.structure
+        lengths = np.linalg.norm(s.R0_a[s.connectivity[:, -1]] - s.R0_a[s.connectivity[:, 0]], axis=1)
+        return float(np.sum(s.M_cs[:, 0, 0] * lengths) + sum(lm.mass for lm in self.lumped_masses))
+
+
+def load_case(path):
+    """Read and validate the case file at ``path`` (same as ``Case.from_toml``)."""
+    return Case.from_toml(path)
+
+
+def read_document(path, _chain=()):
+    """The case file at ``path`` as one dict: TOML, or JSON (a document ``write_document``
+    wrote). ``[case] base = "other.toml"`` (relative to this file) reads that case first
+    and merges this one over it: tables merge key by key, everything else (values,
+    arrays, arrays of tables) replaces the base's."""
+    path = Path(path).resolve()
+    if path in _chain:
+        raise CaseError(f"{path}: case.base: the bases form a cycle ({' -> '.join(p.name for p in _chain + (path,))})")
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise CaseError(f"{path}: cannot read the case file: {exc.strerror}") from None
+    try:
+        data = json.loads(text) if path.suffix == ".json" else tomllib.loads(text)
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
+        raise CaseError(f"{path}: not valid {'JSON' if path.suffix == '.json' else 'TOML'}: {exc}") from None
+    base = data.get("case", {}).pop("base", None)
+    if base is None:
+        return data
+    if not isinstance(base, str):
+        raise CaseError(f"{path}: case.base: expected a file name, got {base!r}")
+    return _merged(read_document(path.parent / base, _chain + (path,)), data)
+
+
+def write_document(case_path, out_path):
+    """Write the case file ``case_path``, bases merged in, as one self-contained JSON document."""
+    Path(out_path).write_text(json.dumps(read_document(case_path), indent=1))
+
+
+def _merged(base, over):
+    out = dict(base)
+    for key, value in over.items():
+        both_tables = isinstance(value, dict) and isinstance(out.get(key), dict)
+        out[key] = _merged(out[key], value) if both_tables else value
+    return out

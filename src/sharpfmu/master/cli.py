@@ -1,0 +1,176 @@
+"""The ``sharpfmu`` command: one subcommand per verb, each an entry of ``COMMANDS``."""
+import argparse
+import sys
+from pathlib import Path
+
+from sharpfmu.master.case import CaseError
+from sharpfmu.master.studies.common import RunError
+
+
+def _build(args):
+    from sharpfmu.master.build import build_case
+    for unit, path in build_case(args.case, args.out, tip=args.tip).items():
+        print(f"{unit}: {path}")
+
+
+def _build_arguments(p):
+    p.add_argument("case", help="case file (TOML, see docs/case-file.md)")
+    p.add_argument("--out", required=True, help="folder the FMUs are written to (created if missing)")
+    p.add_argument("--tip", default=None,
+                   help="node reference whose position the beam FMU outputs as R_tip (default: the last node)")
+
+
+def _run(args):
+    from sharpfmu.master.run import run_case
+    result = run_case(args.case, args.out or f"results/{Path(args.case).stem}", sigma=args.sigma, tip=args.tip,
+                      t_end=args.t_end, quiet=args.quiet, plots=not args.no_plots, workers=args.workers,
+                      scheduler=args.scheduler)
+    for label, path in result.files.items():
+        print(f"{label}: {path}")
+    print("wall time: " + ", ".join(f"{kind} {s:.2f} s" for kind, s in result.wall_time.items()))
+
+
+def _run_arguments(p):
+    p.add_argument("case", help="case file (TOML, see docs/case-file.md); runs its study.run list")
+    p.add_argument("--out", default=None, help="results folder (created if missing; default results/CASE)")
+    p.add_argument("--sigma", type=float, default=None, help="stiffness scale (default: the case's)")
+    p.add_argument("--tip", default=None,
+                   help="node reference recorded as R_tip (default: the node of the first load, else the last node)")
+    p.add_argument("--t-end", type=float, default=None, help="end time of the dynamic study [s] (default: the case's)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="local processes for a sweep's points (default: study.workers, else the CPU count)")
+    p.add_argument("--scheduler", default=None,
+                   help="dask scheduler address (tcp://host:8786) to run a sweep's points on (default: study.scheduler)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--no-plots", action="store_true", help="write result files only")
+
+
+def _simulate(args):
+    import json
+    from sharpfmu.master.simulate import simulate
+    trim = json.loads(Path(args.trim).read_text()) if args.trim else None
+    sigma = args.sigma if args.sigma is not None else (trim or {}).get("sigma")
+    start = {"beam": {"sigma": sigma}} if sigma is not None else None
+    result = simulate(args.case, args.out or f"results/{Path(args.case).stem}", fmu_dir=args.fmus,
+                      scheme=args.scheme, dt=args.dt, t_end=args.t_end, trim=trim, start=start,
+                      predictor=not args.no_predictor, tol=args.tol, max_passes=args.max_passes,
+                      vtk_every=args.vtk_every, plots_on=not args.no_plots, quiet=args.quiet)
+    for label, path in result.files.items():
+        print(f"{label}: {path}")
+    print(f"{result.n_steps} steps to t = {result.t:.6g} s in {result.wall_time:.2f} s "
+          f"({result.t / result.wall_time:.3g} simulated s per wall s); passes per step "
+          f"max {result.passes.max(initial=0)}, mean {result.passes.mean() if result.passes.size else 0:.2f}")
+
+
+def _simulate_arguments(p):
+    from sharpfmu.master.cosim import SCHEMES
+    p.add_argument("case", help="case file (TOML, see docs/case-file.md)")
+    p.add_argument("--out", default=None, help="results folder (created if missing; default results/CASE)")
+    p.add_argument("--fmus", default=None, help="folder of the built FMUs, reused or built (default OUT/fmus)")
+    p.add_argument("--scheme", default="gauss-seidel", choices=list(SCHEMES), help="coupling scheme")
+    p.add_argument("--dt", type=float, default=None, help="communication (= Newmark) step [s] (default: the case's)")
+    p.add_argument("--t-end", type=float, default=None, help="end time [s] (default: the case's)")
+    p.add_argument("--trim", default=None, help="JSON file of a trim (sharpfmu trim --out): alpha, delta_NAME, thrust, "
+                   "the deformed state R_a, Psi and its sigma (unless --sigma)")
+    p.add_argument("--sigma", type=float, default=None, help="stiffness scale (default: the case's)")
+    p.add_argument("--tol", type=float, default=1e-6, help="strong coupling: relative load residual tolerance")
+    p.add_argument("--max-passes", type=int, default=20, help="strong coupling: passes per step at most")
+    p.add_argument("--no-predictor", action="store_true", help="send the structure at t, not x + dt x_dot")
+    p.add_argument("--vtk-every", type=int, default=0, help="ParaView files of the beam every N steps (0: none)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--no-plots", action="store_true", help="write result files only")
+
+
+def _trim(args):
+    import json
+    import numpy as np
+    from sharpfmu.master.case import load_case
+    from sharpfmu.master.trim import TrimError, TrimProblem, trim
+    case = load_case(args.case)
+    try:
+        res = trim(TrimProblem(case, args.sigma, case.study.trim, case.study.static_aeroelastic), args.linear)
+    except TrimError as e:
+        raise RunError(str(e)) from None
+    print(f"{'linear' if args.linear else 'nonlinear'} trim in {res.iterations} Newton iterations: "
+          f"alpha = {np.degrees(res.alpha):.4f} deg, delta_{res.control} = {np.degrees(res.delta):.4f} deg, "
+          f"T = {res.T:.4f} N per engine, z_tip / B = {res.z_tip / res.B:.4f}, CL = {res.CL:.4f}, "
+          f"L / W = {res.lift / res.weight:.4f}")
+    if args.out:
+        from sharpfmu.master.simulate import trim_start
+        values = {k: np.asarray(v).tolist() for k, v in trim_start(res).items()}
+        values["sigma"] = case.structure.stiffness_scale if args.sigma is None else args.sigma
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(json.dumps(values, indent=1))
+        print(f"trim: {args.out} (start values and deformed state for sharpfmu simulate --trim)")
+
+
+def _trim_arguments(p):
+    p.add_argument("case", help="free-flight case file (TOML); settings from its [study.trim]")
+    p.add_argument("--sigma", type=float, default=None, help="stiffness scale (default: the case's)")
+    p.add_argument("--linear", action="store_true", help="linear trim: structure K_0 u = f about the undeformed state, not the nonlinear beam")
+    p.add_argument("--out", default=None, help="JSON file for the trim: alpha, delta_NAME [rad], thrust [N], deformed "
+                   "R_a, Psi, sigma (what sharpfmu simulate --trim starts from)")
+
+
+def _flutter(args):
+    from sharpfmu.master.case import load_case
+    from sharpfmu.master.run import run_case
+    if load_case(args.case).study.flutter is None:
+        raise RunError(f"{args.case}: no [study.flutter] table (docs/case-file.md)")
+    result = run_case(args.case, args.out or f"results/{Path(args.case).stem}", sigma=args.sigma, quiet=args.quiet,
+                      plots=not args.no_plots, workers=args.workers, scheduler=args.scheduler, kinds=("flutter",))
+    for label, path in result.files.items():
+        print(f"{label}: {path}")
+
+
+def _flutter_arguments(p):
+    p.add_argument("case", help="clamped or free-flight case file with a [study.flutter] table (docs/case-file.md)")
+    p.add_argument("--out", default=None, help="results folder (created if missing; default results/CASE)")
+    p.add_argument("--sigma", type=float, default=None,
+                   help="stiffness scale (default: the case's; free flight: unless study.flutter.sigma lists them)")
+    p.add_argument("--workers", type=int, default=None, help="free flight: local processes for the (sigma, variant) "
+                   "points (default: study.workers, else the CPU count)")
+    p.add_argument("--scheduler", default=None,
+                   help="free flight: dask scheduler address to run the points on (default: study.scheduler)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--no-plots", action="store_true", help="write result files only")
+
+
+# verb -> (help, add arguments, run)
+COMMANDS = {
+    "build": ("build the FMUs of a case (beam, uvlm, flightdyn) and its SSP file", _build_arguments, _build),
+    "run": ("run the study of a case (static, modal, dynamic); results and plots to a folder",
+            _run_arguments, _run),
+    "simulate": ("run the case's FMUs coupled in the time domain (loose or strong coupling); results, "
+                 "plots and ParaView files to a folder", _simulate_arguments, _simulate),
+    "trim": ("trim a free-flying case in steady level flight (alpha, elevator, thrust)", _trim_arguments, _trim),
+    "flutter": ("flutter speed and frequency (linear stability over the [study.flutter] speeds) of a clamped "
+                "case, or of a free-flying one for each sigma and reference variant; plots, mode tables, "
+                "ParaView mode shapes", _flutter_arguments, _flutter),
+}
+
+
+def parser():
+    p = argparse.ArgumentParser(prog="sharpfmu", description="SHARP aeroelasticity and flight dynamics "
+                                "of very flexible aircraft as FMI 2.0 co-simulation FMUs")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, (text, arguments, run) in COMMANDS.items():
+        sp = sub.add_parser(name, help=text, description=text)
+        arguments(sp)
+        sp.set_defaults(run=run)
+    return p
+
+
+def main(argv=None):
+    """Entry point of the console script; returns the exit status."""
+    args = parser().parse_args(argv)
+    try:
+        args.run(args)
+    except (CaseError, RunError, FileNotFoundError) as e:
+        print(f"sharpfmu {args.command}: error: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,130 @@
+"""Plots of run results (matplotlib, Agg backend): each function writes one PNG and returns its path."""
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from sharpfmu.master.results import read_table  # noqa: E402
+
+AXES = "xyz"
+
+
+def _save(fig, path):
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return Path(path)
+
+
+def _components(ax, t, values, label):
+    """x, y, z components of ``values`` (rows, 3) against ``t``; ``label`` names the axis with its unit."""
+    for i in range(values.shape[1]):
+        ax.plot(t, values[:, i], label=AXES[i])
+    ax.set_ylabel(label)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize="small", ncol=3)
+
+
+def history(csv_path, path, title=""):
+    """Tip position in G, v_G = C^{Ga} v_a and omega_G = C^{Ga} omega_a vs time (cf. Figure 6 b-d)."""
+    h, _ = read_table(csv_path)
+    fig, axs = plt.subplots(3, 1, figsize=(8, 8.5), sharex=True)
+    _components(axs[0], h["t"], h["R_tip_G"], "tip position in G [m]")
+    _components(axs[1], h["t"], h["v_G"], "$v_G = C^{Ga} v_a$ [m/s]")
+    _components(axs[2], h["t"], h["omega_G"], r"$\omega_G = C^{Ga} \omega_a$ [rad/s]")
+    axs[0].set_title(f"{title}: tip position and velocities of frame a, in G")
+    axs[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def momenta(csv_path, path, title=""):
+    """Linear and angular momentum in G, energies and Newton iterations vs time."""
+    h, _ = read_table(csv_path)
+    t = h["t"]
+    fig, axs = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
+    _components(axs[0], t, h["P_G"], "$P_G$ [kg m/s]")
+    _components(axs[1], t, h["H_G"], "$H_G$ [kg m$^2$/s]")
+    for key, label in (("E_kin", "kinetic"), ("E_strain", "strain")):
+        axs[2].plot(t, h[key], label=label)
+    axs[2].plot(t, h["E_kin"] + h["E_strain"], "k--", label="total")
+    axs[2].set_ylabel("energy [J]")
+    axs[2].legend(fontsize="small", ncol=3)
+    axs[2].grid(alpha=0.3)
+    axs[3].step(t, h["newton_iterations"], where="post", label="Newton iterations")
+    axs[3].step(t, h["substeps"], where="post", label="sub-steps")
+    axs[3].set_ylabel("per step [1]")
+    axs[3].legend(fontsize="small", ncol=2)
+    axs[3].grid(alpha=0.3)
+    axs[0].set_title(f"{title}: momenta about the origin of G, energies, solver effort")
+    axs[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _lines(ax, X, connectivity, **style):
+    """Draw each element as a polyline through its nodes (2-D or 3-D axes)."""
+    for k, element in enumerate(connectivity):
+        ax.plot(*X[element].T, **(style if k == 0 else {**style, "label": None}))
+
+
+def static_shape(R0_a, R_a, connectivity, path, title=""):
+    """Reference and deformed nodes, projected on the x-z and x-y planes of a (true displacements)."""
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4.2))
+    for ax, (i, j) in zip(axs, ((0, 2), (0, 1))):
+        _lines(ax, R0_a[:, [i, j]], connectivity, color="0.6", ls="--", marker=".", label="reference")
+        _lines(ax, R_a[:, [i, j]], connectivity, color="C0", marker="o", ms=3, label="deformed")
+        ax.set_xlabel(f"{AXES[i]}_a [m]")
+        ax.set_ylabel(f"{AXES[j]}_a [m]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize="small")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def frequencies(f_hz, path, title=""):
+    """Natural frequencies [Hz] against mode number."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    n = np.arange(1, len(f_hz) + 1)
+    ax.stem(n, f_hz)
+    for k, f in zip(n, f_hz):
+        ax.annotate(f"{f:.4g}", (k, f), textcoords="offset points", xytext=(0, 6), ha="center", fontsize=8)
+    ax.set_xticks(n)
+    ax.margins(y=0.12)
+    ax.set_xlabel("mode [1]")
+    ax.set_ylabel("f [Hz]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def snapshots(npz_path, path, title=""):
+    """Perspective view of the deformed structure in G at the stored instants (cf. Figure 6a)."""
+    d = np.load(npz_path)
+    t, X, conn = d["t"], d["positions_G"], d["connectivity"]
+    fig = plt.figure(figsize=(9, 7))
+    ax = fig.add_subplot(projection="3d")
+    colors = plt.cm.viridis(np.linspace(0, 1, len(t)))
+    for k in range(len(t)):
+        _lines(ax, X[k], conn, color=colors[k], lw=1.5)
+    lo, hi = X.reshape(-1, 3).min(0), X.reshape(-1, 3).max(0)
+    h = (hi - lo)[:2].max()  # x and y to one scale, z shrunk to at most twice that
+    ax.set_xlim((lo + hi)[0] / 2 - h / 2, (lo + hi)[0] / 2 + h / 2)
+    ax.set_ylim((lo + hi)[1] / 2 - h / 2, (lo + hi)[1] / 2 + h / 2)
+    ax.set_box_aspect((h, h, np.clip(hi[2] - lo[2], 0.2 * h, 2 * h)))
+    ax.set_xlabel("x_G [m]")
+    ax.set_ylabel("y_G [m]")
+    ax.set_zlabel("z_G [m]")
+    ax.locator_params(axis="x", nbins=5)
+    ax.locator_params(axis="y", nbins=5)
+    ax.view_init(elev=20, azim=-60)
+    sm = plt.cm.ScalarMappable(cmap="viridis", norm=plt.Normalize(t[0], t[-1]))
+    fig.colorbar(sm, ax=ax, shrink=0.6, pad=0.1, label="t [s]")
+    ax.set_title(f"{title}: deformed shape in G at {len(t)} instants (z not to scale)")
+    fig.tight_layout()
+    return _save(fig, path)

@@ -1,0 +1,1 @@
+"""One module per study kind of ``[study]``; each exposes ``run(run: Run)`` (see sharpfmu.master.run)."""

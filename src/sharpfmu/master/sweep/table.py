@@ -1,0 +1,80 @@
+"""The table of a sweep: one row per point as it finishes, written and flushed at once."""
+import math
+from pathlib import Path
+
+from sharpfmu.master.results import History
+from sharpfmu.master.sweep.grid import RESERVED
+
+
+class SweepTable:
+    """Rows {point, parameters..., results..., status, error} in completion order, written to
+    ``out`` (.csv, or .h5: the .csv and an HDF5 file) when given; ``units`` {column: unit}
+    (default "1"; text columns have none).
+
+    The result columns (names and number/text) are those of the first successful point; a
+    later point returning others fails. Failed points before the first success are written
+    with it (or at close), their results NaN (text: "")."""
+
+    def __init__(self, grid, out=None, units=None):
+        self.out = None if out is None else Path(out)
+        if self.out is not None and self.out.suffix not in (".csv", ".h5"):
+            raise ValueError(f"sweep output {self.out}: expected a .csv or .h5 path")
+        self.units = dict(units or {})
+        self.grid, self.rows, self.failed = grid, [], 0
+        self.results = None  # {result name: True if text}, from the first success
+        self._pending, self._history = [], None
+
+    def _check(self, result):
+        """Why ``result`` does not fit the table's result columns, or None."""
+        if self.results is None:
+            clash = sorted(set(result) & (set(self.grid.names) | set(RESERVED)))
+            return f"ValueError: result names {clash} clash with the table's columns" if clash else None
+        if set(result) != set(self.results):
+            return f"ValueError: result names {sorted(result)} differ from {sorted(self.results)}"
+        mixed = [n for n, text in self.results.items() if isinstance(result[n], str) != text]
+        return f"ValueError: results {mixed} mix text and numbers across points" if mixed else None
+
+    def add(self, index, outcome):
+        """The row of point ``index`` from its outcome (result, error); written unless pending."""
+        result, error = outcome
+        if result is not None:
+            error = self._check(result) or error
+            result = None if error else result
+        if result is not None and self.results is None:
+            self.results = {n: isinstance(v, str) for n, v in result.items()}
+        row = {"point": index, **self.grid.points[index], **(result or {}),
+               "status": "failed" if error else "ok", "error": error or ""}
+        self.failed += bool(error)
+        self.rows.append(row)
+        self._pending.append(row)
+        if self.results is not None:
+            self._flush()
+        return row
+
+    def _column(self, name, text):
+        return name, None if text else self.units.get(name, "1"), 1
+
+    def _flush(self):
+        """Write the pending rows (opening the files first), filling the results of failed ones."""
+        results = [self._column(n, text) for n, text in (self.results or {}).items()]
+        if self._history is None and self.out is not None:
+            params = [self._column(n, any(isinstance(p[n], str) for p in self.grid.points)) for n in self.grid.names]
+            columns = [("point", "1", 1), *params, *results, ("status", None, 1), ("error", None, 1)]
+            self._history = History(self.out, columns, hdf5=self.out.suffix == ".h5")
+        for row in self._pending:
+            for name, unit, _ in results:
+                row.setdefault(name, "" if unit is None else math.nan)
+            if self._history is not None:
+                self._history.write(row)
+        self._pending = []
+
+    def close(self):
+        """Write what is pending and close the files."""
+        self._flush()
+        if self._history is not None:
+            self._history.close()
+
+    @property
+    def paths(self):
+        """The files written (none without ``out``)."""
+        return [] if self._history is None else self._history.paths

@@ -1,0 +1,227 @@
+"""Trim of the free-flying vehicle in steady level flight (Sec. V.C, Figure 9).
+
+Unknowns x = (alpha, delta, T): angle of attack (pitch of frame a against the horizontal
+free stream, rotation about y_a), deflection of one control surface, thrust per engine
+(all engines equal). Residual: the force (x, z) and pitching moment (y) on frame a of
+aerodynamics (Eq. 37) + gravity + thrust, scaled by the weight W (and W c), driven to
+zero by Newton's method with a forward-difference Jacobian.
+
+Both variants are static aeroelastic trims (sharpfmu.master.aeroelastic): the structure is clamped at
+the reference node of frame a and deforms under the trim loads, and the steady UVLM sees the
+deformed lattice (Eq. 33), iterated to the aeroelastic fixed point. They differ in the
+structure (Sec. V.C: "linearizing with respect to the undeformed configuration"):
+
+* nonlinear: the nonlinear static beam (Eq. 31 without inertia); the residual is minus the
+  support reaction at the reference node (``BeamSolver.support_loads_a``), which vanishes in
+  free equilibrium;
+* linear: the linear response K_0 u = f about the undeformed state (``LinearStructure``),
+  R_a = R0_a + u_R, Psi = u_Psi; equilibrium is written on the undeformed configuration, so
+  the residual is the resultant of the loads there (``resultant_a``).
+"""
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from sharpfmu.beam.solver import BeamSolver
+from sharpfmu.beam.state import BeamState, FrameState
+from sharpfmu.common.rotations import crv_to_rotation, rotation_to_quat
+from sharpfmu.master.aeroelastic import (AeroelasticError, AeroelasticSettings, LinearStructure, NonlinearStructure,
+                                case_uvlm, feedback_eigenvalue, solve_static_aeroelastic)
+
+class TrimError(RuntimeError):
+    """No trim found: the message says why (unknown out of range, Newton diverged, inner solve failed)."""
+
+
+@dataclass(frozen=True)
+class TrimSettings:
+    """Newton to ``|residual| <= tolerance`` (forces / W, moment / (W c)) within
+    ``max_iterations``; forward-difference steps ``fd_step`` on (alpha [rad], delta [rad],
+    T / W); no trim outside |alpha| <= ``alpha_max``, |delta| <= ``delta_max`` [rad];
+    ``tip``: node reference of the wing tip (default: the node of the first surface
+    farthest from the reference node); ``sigma``: stiffness scales of a sweep (empty: the
+    run's); ``variants``: "linear" and/or "nonlinear"."""
+    tolerance: float = 1e-5
+    max_iterations: int = 20
+    fd_step: float = 1e-4
+    alpha_max: float = np.radians(20.0)
+    delta_max: float = np.radians(30.0)
+    tip: str | None = None
+    sigma: tuple = ()
+    variants: tuple = ("nonlinear",)
+
+    @classmethod
+    def from_table(cls, t):
+        sigma = t.raw("sigma", [])
+        if not isinstance(sigma, list) or not all(isinstance(s, (int, float)) and s > 0 for s in sigma):
+            raise t.error("sigma", f"expected a list of stiffness scales > 0, got {sigma!r}")
+        variants = t.raw("variants", list(cls.variants))
+        if (not isinstance(variants, list) or not variants or len(set(variants)) != len(variants)
+                or any(v not in ("linear", "nonlinear") for v in variants)):
+            raise t.error("variants", f"expected a list of distinct 'linear', 'nonlinear', got {variants!r}")
+        return cls(tolerance=t.real("tolerance", cls.tolerance, positive=True),
+                   max_iterations=t.integer("max_iterations", cls.max_iterations, minimum=1),
+                   fd_step=t.real("fd_step", cls.fd_step, positive=True),
+                   alpha_max=t.real("alpha_max", cls.alpha_max, positive=True, unit="rad"),
+                   delta_max=t.real("delta_max", cls.delta_max, positive=True, unit="rad"),
+                   tip=t.string("tip") if t.has("tip") else None,
+                   sigma=tuple(float(s) for s in sigma), variants=tuple(variants))
+
+
+@dataclass
+class TrimResult:
+    """Trimmed ``alpha``, ``delta`` [rad], thrust ``T`` [N] per engine; ``iterations`` (Newton);
+    ``residual`` (3,) scaled; wing tip deflection ``z_tip`` [m] (z in a) and semi-span ``B`` [m];
+    ``CL`` of the first surface, total ``lift`` and ``weight`` [N]; the BeamState and UVLMOutputs;
+    ``aero_iterations``: iterations of the last static aeroelastic solve; ``feedback``: the largest
+    real part of the eigenvalues of its aerodynamic load feedback (< 1: below static divergence,
+    q / q_D for a linear system; sharpfmu.master.aeroelastic.feedback_eigenvalue)."""
+    alpha: float
+    delta: float
+    T: float
+    iterations: int
+    residual: np.ndarray
+    z_tip: float
+    B: float
+    CL: float
+    lift: float
+    weight: float
+    linear: bool
+    state: BeamState
+    aero: object
+    aero_iterations: int = 0
+    feedback: float = np.nan
+    control: str = "elevator"
+    engines: int = 2
+
+    def start_values(self):
+        """The trim as sharpfmu.master.simulate's ``trim`` dict: alpha, delta_<control> [rad], thrust [N] per engine
+        (alpha is the pitch of a against the horizontal flight path)."""
+        return {"alpha": self.alpha, f"delta_{self.control}": self.delta, "thrust": [self.T] * self.engines}
+
+
+def pitch_quat(alpha):
+    """Quaternion of frame a pitched nose-up by ``alpha`` about y (x_a aft, z_a up)."""
+    return rotation_to_quat(crv_to_rotation(np.array([0.0, alpha, 0.0])))
+
+
+class TrimProblem:
+    """The vehicle of a free-flight case ready to trim: the beam clamped at the reference node
+    of frame a (stiffness scale ``sigma``), the UVLM in a horizontal free stream, the weight."""
+
+    def __init__(self, case, sigma=None, settings=TrimSettings(), aero_settings=AeroelasticSettings(), control=None):
+        if not case.boundary.free_flight:
+            raise TrimError("trim: needs a free-flight case (boundary.kind = 'free')")
+        if not case.surfaces or not case.engines or not case.controls:
+            raise TrimError("trim: needs lifting surfaces, engines and a control surface")
+        self.case, self.settings, self.aero_settings = case, settings, aero_settings
+        self.solver = BeamSolver(case.beam_model(sigma))
+        self.uvlm, self.dt = case_uvlm(case, alpha=0.0, beta=0.0)
+        self.params = self.uvlm.params
+        self.control = case.controls.index(control or case.controls[0])
+        if not case.gravity.enabled:
+            raise TrimError("trim: needs gravity ([gravity] enabled = true): level flight balances the weight")
+        self.weight = case.total_mass() * float(np.linalg.norm(case.gravity.g_G))
+        s0 = case.surfaces[0]
+        self.chord = float(np.linalg.norm(s0.xi_a[:, -1] - s0.xi_a[:, 0], axis=-1).mean())
+        R0, ref = case.structure.R0_a, case.boundary.nodes[0]
+        self.tip = (case.node(settings.tip) if settings.tip else
+                    int(s0.node_indices[np.argmax(np.linalg.norm(R0[s0.node_indices] - R0[ref], axis=1))]))
+        self.B = float(abs(R0[self.tip, 1] - R0[ref, 1]))
+        system = self.solver.system
+        self.structure = {True: LinearStructure(system), False: NonlinearStructure(system, aero_settings)}
+        self._guess = {linear: BeamState.reference(self.solver.model) for linear in (True, False)}
+
+    def _delta(self, delta):
+        d = np.zeros(self.params.n_controls)
+        d[self.control] = delta
+        return d
+
+    def _loads(self, T):
+        """Gravity, case loads and the engines at thrust ``T`` each."""
+        return self.case.beam_loads(thrust=[T] * len(self.case.engines))
+
+    def evaluate(self, x, linear, keep=True):
+        """Scaled residual (F_x / W, F_z / W, M_y / (W c)) at x = (alpha, delta, T) and the
+        AeroelasticSolution; ``keep``: its state becomes the variant's next initial guess."""
+        alpha, delta, T = x
+        guess = replace(self._guess[linear].copy(), frame=FrameState(quat=pitch_quat(alpha)))
+        sol = solve_static_aeroelastic(self.solver.system, self.uvlm, self._loads(T), guess, self._delta(delta),
+                                       self.dt, self.aero_settings, self.structure[linear])
+        if keep:
+            self._guess[linear] = sol.state
+        F = self.free_load(sol, linear)
+        return np.array([F[0] / self.weight, F[2] / self.weight, F[4] / (self.weight * self.chord)]), sol
+
+    def free_load(self, sol, linear):
+        """Net load (6,) on the vehicle in a, zero in free equilibrium: minus the support reaction at
+        the reference node; for the linear structure, the load resultant on the undeformed state."""
+        if linear:
+            undeformed = BeamState.reference(self.solver.model, sol.state.frame)
+            return resultant_a(self.solver.system, undeformed, sol.loads)
+        self.solver.state = sol.state
+        return -self.solver.support_loads_a(sol.loads)[0]
+
+    def result(self, x, R, iterations, linear, sol):
+        """TrimResult at the solution x with its AeroelasticSolution ``sol``; TrimError if the trimmed
+        vehicle is past static divergence (a statically unstable equilibrium: Newton converges there)."""
+        state, aero = sol.state, sol.aero
+        mu = feedback_eigenvalue(self.solver.system, self.uvlm, sol, self._delta(x[1]), self.dt, self.structure[linear])
+        if mu >= 1.0:
+            raise TrimError(f"no trim below static divergence: the trim at alpha = {np.degrees(x[0]):.2f} deg, "
+                            f"z_tip / B = {(state.q[self.tip, 2] - self.solver.model.R0_a[self.tip, 2]) / self.B:.3f} "
+                            f"is statically divergent (eigenvalue of the aerodynamic load feedback "
+                            f"{mu:.3f} >= 1)")
+        return TrimResult(alpha=x[0], delta=x[1], T=x[2], iterations=iterations, residual=R,
+                          z_tip=float(state.q[self.tip, 2] - self.solver.model.R0_a[self.tip, 2]),
+                          B=self.B, CL=float(aero.CL[0]), lift=float(aero.F_total_G[2]), weight=self.weight,
+                          linear=linear, state=state, aero=aero, aero_iterations=sol.iterations, feedback=mu,
+                          control=self.case.controls[self.control], engines=len(self.case.engines))
+
+    def check_range(self, x, iteration, R):
+        alpha, delta, _ = x
+        s = self.settings
+        if abs(alpha) > s.alpha_max or abs(delta) > s.delta_max or not np.all(np.isfinite(x)):
+            raise TrimError(f"no trim: Newton iteration {iteration} reached alpha = {np.degrees(alpha):.2f} deg, "
+                            f"delta = {np.degrees(delta):.2f} deg, T = {x[2]:.3g} N (limits |alpha| <= "
+                            f"{np.degrees(s.alpha_max):.1f} deg, |delta| <= {np.degrees(s.delta_max):.1f} deg), "
+                            f"|residual| = {np.linalg.norm(R):.3e}")
+
+
+def resultant_a(system, state, loads):
+    """Resultant (6,) force and moment about the origin of a of ``loads`` on the undeformed
+    ``state`` (Psi = 0, at rest): minus the residual of Eq. (31), whose internal forces vanish there."""
+    n = system.model.n_nodes
+    r = -system.residual(state.q, state.qd, state.qdd, state.frame, loads)[:6 * n].reshape(n, 6)
+    return np.concatenate([r[:, :3].sum(axis=0), (r[:, 3:] + np.cross(state.R_a, r[:, :3])).sum(axis=0)])
+
+
+def trim(problem, linear=False, x0=None):
+    """Trim ``problem`` (TrimProblem) from x0 = (alpha [rad], delta [rad], T [N]) (default: the
+    case's alpha, control trim and engine thrust). Returns a TrimResult or raises TrimError."""
+    case, s = problem.case, problem.settings
+    x = np.array(x0 if x0 is not None else
+                 (case.aero.alpha, case.flight.controls[problem.control].trim, case.engines[0].thrust), float)
+    steps = np.array([s.fd_step, s.fd_step, s.fd_step * problem.weight])
+    try:
+        R = problem.evaluate(x, linear)[0]
+        for it in range(1, s.max_iterations + 1):
+            J = np.column_stack([(problem.evaluate(x + h, linear, keep=False)[0] - R) / h[i]
+                                 for i, h in enumerate(np.diag(steps))])
+            dx = np.linalg.solve(J, -R)
+            problem.check_range(x + dx, it, R)
+            for _ in range(6):  # halve a step that does not reduce the residual
+                R_new, sol_new = problem.evaluate(x + dx, linear)
+                if np.linalg.norm(R_new) < np.linalg.norm(R) or np.linalg.norm(R) <= s.tolerance:
+                    break
+                dx /= 2
+            else:
+                raise TrimError(f"no trim: the residual cannot be reduced at Newton iteration {it} "
+                                f"(|residual| = {np.linalg.norm(R):.3e} at alpha = {np.degrees(x[0]):.2f} deg)")
+            x, R, sol = x + dx, R_new, sol_new
+            if np.linalg.norm(R) <= s.tolerance:
+                return problem.result(x, R, it, linear, sol)
+    except (AeroelasticError, ValueError, np.linalg.LinAlgError) as e:
+        raise TrimError(f"no trim at alpha = {np.degrees(x[0]):.2f} deg, delta = {np.degrees(x[1]):.2f} deg, "
+                        f"T = {x[2]:.3g} N: {e}") from None
+    raise TrimError(f"no trim: Newton did not converge in {s.max_iterations} iterations "
+                    f"(|residual| = {np.linalg.norm(R):.3e})")

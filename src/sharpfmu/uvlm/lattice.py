@@ -1,0 +1,207 @@
+"""Vortex-ring lattice of a lifting surface from beam nodes and rigid sections (Eqs. 33-34).
+
+Each surface has M+1 chordwise points on each of its N+1 spanwise lines, and every
+spanwise line sits at a beam node (the beam discretisation coincides with the spanwise
+aerodynamic grid, Sec. IV.A). Geometric panel corners are
+
+    X_a = R_a[node] + C^{aB}(Psi[node]) xi_a        (Eq. 33, xi_B = xi_a, reference Psi = 0)
+
+Vortex rings are the panels shifted a quarter panel aft (ring leading edge at the panel
+quarter-chord, last ring a quarter panel behind the trailing edge); collocation points
+lie at the panel three-quarter chord, mid-span. Grids are (M+1, N+1, 3).
+"""
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from sharpfmu.common.rotations import crv_tangent, crv_to_rotation, quat_to_rotation
+from sharpfmu.uvlm.params import Surface
+
+
+def chord_distribution(M, spacing="uniform"):
+    """M+1 chordwise stations in [0, 1]: 'uniform' or 'cosine' (full cosine)."""
+    s = np.linspace(0.0, 1.0, M + 1)
+    if spacing == "uniform":
+        return s
+    if spacing == "cosine":
+        return 0.5 * (1.0 - np.cos(np.pi * s))
+    raise ValueError(f"spacing must be 'uniform' or 'cosine', got {spacing!r}")
+
+
+def span_stations(span, N, spacing="uniform"):
+    """N+1 spanwise stations from -span/2 to span/2 (uniform or cosine)."""
+    return span * (chord_distribution(N, spacing) - 0.5)
+
+
+def rectangular_surface(name, node_indices, chord, M, spacing="uniform", elastic_axis=0.25,
+                        camber=None, control_index=-1, flap_chord_fraction=0.0, twist=None):
+    """Surface with straight sections along +x_a: xi from -elastic_axis*chord to the TE.
+
+    camber : callable z/c(x/c) or None; twist : (N+1,) rad nose-up about y_a or None.
+    flap_chord_fraction : the aft fraction of chord that a control deflection rotates;
+    the chordwise point nearest to the hinge becomes the hinge line.
+    """
+    node_indices = np.asarray(node_indices)
+    chord = np.broadcast_to(np.asarray(chord, dtype=float), node_indices.shape)
+    s = chord_distribution(M, spacing)
+    z = np.zeros_like(s) if camber is None else np.asarray([camber(v) for v in s])
+    xi = np.zeros((node_indices.size, M + 1, 3))
+    xi[..., 0] = (s[None, :] - elastic_axis) * chord[:, None]
+    xi[..., 2] = z[None, :] * chord[:, None]
+    if twist is not None:
+        C = crv_to_rotation(np.outer(np.asarray(twist), [0.0, 1.0, 0.0]))
+        xi = np.einsum("nij,nmj->nmi", C, xi)
+    hinge = int(np.argmin(np.abs(s - (1.0 - flap_chord_fraction)))) if flap_chord_fraction > 0 else M
+    return Surface(name=name, node_indices=node_indices, xi_a=xi, control_index=control_index,
+                   hinge_index=hinge)
+
+
+def _ring_map(M):
+    """(M+1, M+1) matrix taking chordwise panel points to ring points (quarter-panel shift)."""
+    P = np.zeros((M + 1, M + 1))
+    for m in range(M):
+        P[m, m], P[m, m + 1] = 0.75, 0.25
+    P[M, M], P[M, M - 1] = 1.25, -0.25
+    return P
+
+
+def deflected_xi(surface, delta, R0_a):
+    """xi_a (N+1, M+1, 3) with the points aft of the hinge rotated by delta about the hinge line.
+
+    The hinge line runs through the hinge points of the reference lattice (R0_a: beam
+    node reference positions); its local direction is the spanwise tangent there.
+    """
+    xi = surface.xi_a
+    h = surface.hinge_index
+    if surface.control_index < 0 or h >= surface.M or delta == 0.0:
+        return xi
+    hinge = xi[:, h]
+    axis = np.gradient(R0_a[surface.node_indices] + hinge, axis=0)
+    axis /= np.linalg.norm(axis, axis=-1, keepdims=True)
+    C = crv_to_rotation(delta * axis)
+    out = xi.astype(np.result_type(xi, C))  # complex for a complex-step delta (linear UVLM)
+    out[:, h + 1:] = hinge[:, None] + np.einsum("nij,nmj->nmi", C, xi[:, h + 1:] - hinge[:, None])
+    return out
+
+
+@dataclass
+class SurfaceGeometry:
+    """Lattice of one surface at one instant (grids (M+1, N+1, 3), panels (M, N, ...)).
+
+    X_a, X_G    : geometric panel corners in a and G [m]
+    X_dot_G     : inertial velocities of the corners, G components [m/s] (Eq. 34)
+    ring_a, ring_G : vortex-ring corners in a and G
+    """
+    X_a: np.ndarray
+    X_G: np.ndarray
+    X_dot_G: np.ndarray
+    ring_a: np.ndarray
+    ring_G: np.ndarray
+
+    @cached_property
+    def normal_area_G(self):
+        """Panel unit normals (M, N, 3) in G and areas (M, N) [m^2]."""
+        return panel_normals_and_areas(self.X_G)
+
+    @cached_property
+    def collocation_G(self):
+        """Collocation points (M, N, 3) in G."""
+        return collocation_points(self.X_G)
+
+    @cached_property
+    def collocation_velocity_G(self):
+        """Inertial velocity of the collocation points (M, N, 3), G."""
+        return collocation_points(self.X_dot_G)
+
+
+def _bilinear(X, s_chord, s_span):
+    """Point at fractions (s_chord, s_span) of every panel of grid X: (M, N, ...)."""
+    return ((1 - s_chord) * ((1 - s_span) * X[:-1, :-1] + s_span * X[:-1, 1:])
+            + s_chord * ((1 - s_span) * X[1:, :-1] + s_span * X[1:, 1:]))
+
+
+def collocation_points(X):
+    """Panel three-quarter-chord mid-span points (M, N, 3) of a geometric corner grid."""
+    return _bilinear(X, 0.75, 0.5)
+
+
+def vector_norm(x):
+    """Euclidean norm over the last axis, analytic (complex-step differentiable, as sharpfmu.common.rotations)."""
+    return np.sqrt(np.sum(x * x, axis=-1))
+
+
+def panel_normals_and_areas(X):
+    """Unit normals (M, N, 3), along tau_chord x tau_span, and areas (M, N) of a corner grid."""
+    d1 = X[1:, 1:] - X[:-1, :-1]
+    d2 = X[:-1, 1:] - X[1:, :-1]
+    c = np.cross(d1, d2)
+    area2 = vector_norm(c)
+    return c / np.where(np.real(area2) > 0, area2, 1.0)[..., None], 0.5 * area2
+
+
+def surface_geometry(surface, inputs, R0_a):
+    """SurfaceGeometry from validated UVLMInputs (Eqs. 33-34; Omega_B from Eq. 14); R0_a reference nodes."""
+    nodes = surface.node_indices
+    delta = inputs.delta[surface.control_index] if surface.control_index >= 0 else 0.0
+    xi = deflected_xi(surface, delta, R0_a)
+    Psi = inputs.Psi[nodes]
+    C_aB = crv_to_rotation(Psi)
+    Cxi = np.einsum("nij,nmj->nmi", C_aB, xi)
+    X_a = inputs.R_a[nodes][:, None, :] + Cxi
+    Omega_B = (np.einsum("nij,nj->ni", crv_tangent(Psi), inputs.Psi_dot[nodes])
+               + np.einsum("nji,j->ni", C_aB, inputs.omega_a))
+    X_dot_a = (inputs.v_a + np.cross(inputs.omega_a, inputs.R_a[nodes])
+               + inputs.R_dot_a[nodes])[:, None, :] + np.einsum(
+        "nij,nmj->nmi", C_aB, np.cross(Omega_B[:, None, :], xi))
+    C_Ga = quat_to_rotation(inputs.quat)
+    X_a = X_a.transpose(1, 0, 2)
+    X_G = inputs.p_G + X_a @ C_Ga.T
+    X_dot_G = X_dot_a.transpose(1, 0, 2) @ C_Ga.T
+    P = _ring_map(surface.M)
+    return SurfaceGeometry(X_a=X_a, X_G=X_G, X_dot_G=X_dot_G,
+                           ring_a=np.einsum("mk,knd->mnd", P, X_a),
+                           ring_G=np.einsum("mk,knd->mnd", P, X_G))
+
+
+def check_geometry(surface, geometry, rel_tol=1e-10):
+    """ValueError if the deformed lattice has a panel of (near) zero area, a panel that is not
+    a convex quadrilateral (its diagonals do not cross: bow-tie or dart) or a fold (a panel
+    normal more than 90 deg from a chordwise or spanwise neighbour's): a lattice crossing itself."""
+    X = geometry.X_a
+    normal, area = panel_normals_and_areas(X)
+    scale = np.max(np.abs(X - X.mean(axis=(0, 1)))) ** 2
+    _refuse(surface, "zero area", area <= rel_tol * max(scale, 1e-300))
+    ring = np.stack([X[:-1, :-1], X[1:, :-1], X[1:, 1:], X[:-1, 1:]])  # corners counter-clockwise about n
+    edge = np.roll(ring, -1, axis=0) - ring
+    turn = np.sum(_cross(edge, np.roll(edge, -1, axis=0)) * normal, axis=-1)
+    _refuse(surface, "a non-convex or self-crossing shape", np.any(turn <= 0.0, axis=0))
+    fold = np.zeros(area.shape, dtype=bool)
+    chordwise = np.sum(normal[1:] * normal[:-1], axis=-1) <= 0.0
+    spanwise = np.sum(normal[:, 1:] * normal[:, :-1], axis=-1) <= 0.0
+    fold[:-1] |= chordwise
+    fold[:, :-1] |= spanwise
+    _refuse(surface, "a fold (normal reversed against a neighbour)", fold)
+
+
+def _cross(a, b):
+    """a x b over the last axis (faster than np.cross on small stacks)."""
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
+def _refuse(surface, what, bad):
+    """ValueError listing the first (chordwise, spanwise) panels flagged in ``bad``."""
+    where = np.argwhere(bad)
+    if where.size:
+        raise ValueError(f"surface {surface.name!r}: panel(s) with {what} at (chordwise, spanwise) "
+                         f"{where[:5].tolist()}; the lattice crosses itself or degenerates")
+
+
+def interpolate_geometry(g0, g1, epsilon):
+    """Geometry at n + epsilon between two instants (corners interpolated linearly)."""
+    if epsilon == 1.0:
+        return g1
+    lerp = lambda a, b: (1 - epsilon) * a + epsilon * b  # noqa: E731
+    return SurfaceGeometry(*(lerp(getattr(g0, f), getattr(g1, f))
+                             for f in ("X_a", "X_G", "X_dot_G", "ring_a", "ring_G")))

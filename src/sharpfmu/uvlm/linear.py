@@ -1,0 +1,485 @@
+"""Linearised discrete-time UVLM about a steady reference (Sec. IV.C; Eqs. 2-9, 33-36, 41).
+
+Assumptions of Sec. IV.C: the non-penetration condition is enforced on the frozen
+(possibly deformed) reference lattice, whose A_b, A_w do not change; the wake is the
+prescribed wake of ``UVLM.step`` (wake_rows rows shed from the reference trailing edge,
+convected with the relative free stream, truncated after the last row); forces act at the
+reference configuration (dead loads: they depend on circulations and velocities, not on
+positions). The angle-of-attack dependence of W_b (Eq. 3) is kept: a rotation of a panel
+changes its normal-wash by delta(n) . V_kin,ref.
+
+Discrete time, constant ``dt``, perturbations about the reference (all inputs and outputs
+are differences from it), with the inputs at the END of the step like ``UVLM.step``:
+
+    x = [Gamma_b, Gamma_w, Gamma_b_dot, Gamma_b_old]      (Eq. 41; Gamma_b_old = Gamma_b^(n-1),
+                                                           only with BDF2 Gamma_b_dot)
+    Gamma_w^(n+1) = B_b Gamma_b^n + B_w Gamma_w^n                      (Eq. 6: shift, truncation)
+    A_b Gamma_b^(n+1) = -A_w Gamma_w^(n+1) + W u^(n+1)                  (Eqs. 2-3)
+    Gamma_b_dot^(n+1) = c1 Gamma_b^(n+1) + c0 Gamma_b^n + cm1 Gamma_b_old^n (solver._circulation_rate)
+    Gamma_b_old^(n+1) = Gamma_b^n
+    y^(n+1) = C x^(n+1) + D u^(n+1)                                     (Eqs. 7-9, 35-36)
+
+u = [zeta_G, zeta_dot_G, u_g_G]: geometric lattice corners (surfaces concatenated, each
+(M+1, N+1, 3) C-order) and their inertial velocities, G components [m, m/s], and the
+gust velocity at the collocation points (n_panels, 3), G [m/s]. y = [F_a, M_a]: nodal
+forces and moments about the nodes, a components, (n_nodes, 3) each, flattened [N, N m]
+(the beam FMU's F_a, M_a inputs). Beam-level inputs map onto u by ``T_beam`` (Eqs. 33-34).
+"""
+import copy
+from functools import cached_property
+from dataclasses import replace
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse as sp
+from scipy.sparse.linalg import LinearOperator
+
+from sharpfmu.common.rotations import quat_to_rotation
+from sharpfmu.common.validation import finite_array
+from sharpfmu.uvlm import kernels
+from sharpfmu.uvlm.lattice import collocation_points, panel_normals_and_areas, surface_geometry
+from sharpfmu.uvlm.loads import panel_forces, panel_frames
+from sharpfmu.uvlm.mapping import panel_loads_to_nodes
+from sharpfmu.uvlm.params import UVLMInputs
+from sharpfmu.uvlm.solver import _BLAS, UVLM, _circulation_rate
+
+_H = 1e-30  # complex step
+NODAL_FIELDS = ("R_a", "Psi", "R_dot_a", "Psi_dot")  # beam-level inputs per node, in this order
+
+
+# -- sparse Jacobians of the library functions -----------------------------------------------
+def _sparse_jacobian(f, color, rows, cols):
+    """Jacobian (csr) of the linear map f from one evaluation per colour of the input columns.
+
+    rows, cols: its structurally non-zero entries; columns of one colour share no row.
+    """
+    values = np.zeros(rows.size)
+    for c in np.unique(color):
+        y = f((color == c).astype(float))
+        chosen = color[cols] == c
+        values[chosen] = y[rows[chosen]]
+    return sp.csr_matrix((values, (rows, cols)), shape=(y.size, color.size))
+
+
+def _complex_step(f, x_ref):
+    """v -> d f(x_ref + s v)/ds at s = 0 (flattened), exact to round-off for analytic f."""
+    return lambda v: np.imag(f(x_ref + 1j * _H * v.reshape(x_ref.shape))).ravel() / _H
+
+
+def _components(point_rows, point_cols, n_in, n_out, diagonal=False):
+    """Entry pattern of a point-to-point map with n_in / n_out components per point
+    (diagonal: component k feeds component k only)."""
+    if diagonal:
+        k_out = k_in = np.arange(n_in)
+    else:
+        k_out, k_in = (k.ravel() for k in np.meshgrid(np.arange(n_out), np.arange(n_in), indexing="ij"))
+    return (point_rows[:, None] * n_out + k_out).ravel(), (point_cols[:, None] * n_in + k_in).ravel()
+
+
+def _grid_pattern(in_shape, out_shape, offsets, n_in, n_out, diagonal=False):
+    """Entry pattern of a grid stencil: input point (a, b) feeds output point (a + di, b + dj)."""
+    a, b = np.indices(in_shape).reshape(2, -1)
+    rows, cols = [], []
+    for di, dj in offsets:
+        i, j = a + di, b + dj
+        ok = (i >= 0) & (i < out_shape[0]) & (j >= 0) & (j < out_shape[1])
+        rows.append(i[ok] * out_shape[1] + j[ok])
+        cols.append(a[ok] * in_shape[1] + b[ok])
+    return _components(np.concatenate(rows), np.concatenate(cols), n_in, n_out, diagonal)
+
+
+def _grid_colors(shape, period, n_comp):
+    """Colour (a mod p_a, b mod p_b, component) of every input of a grid."""
+    a, b = np.indices(shape).reshape(2, -1)
+    point = (a % period[0]) * period[1] + b % period[1]
+    return (point[:, None] * n_comp + np.arange(n_comp)).ravel()
+
+
+def _grid_jacobian(f, in_shape, out_shape, offsets, period, n_in, n_out, diagonal=False):
+    """Sparse Jacobian of a grid stencil map f (inputs (in_shape, n_in) flattened)."""
+    rows, cols = _grid_pattern(in_shape, out_shape, offsets, n_in, n_out, diagonal)
+    return _sparse_jacobian(f, _grid_colors(in_shape, period, n_in), rows, cols)
+
+
+CORNERS_TO_PANELS = ((0, 0), (-1, 0), (0, -1), (-1, -1))  # a corner touches up to four panels
+RING_TO_FORCES = ((0, 0), (1, 0), (0, -1), (0, 1))        # dG_i (aft ring) and dG_j (side rings), Eq. 7
+RATE_TO_FORCES = ((0, 0), (1, 0))                          # 0.75 dG_ij/dt + 0.25 dG_(i-1)j/dt
+LOCAL = ((0, 0),)
+
+
+# -- reference lattice quantities ------------------------------------------------------------
+def _velocity_influence(P, A, B, column, n_columns, core_radius):
+    """(n_P * 3, n_columns) velocity at P [m/s] per unit circulation of each column's segments, G."""
+    out = [kernels.normal_influence_matrix(P, np.broadcast_to(e, P.shape), A, B, column, n_columns, core_radius)
+           for e in np.eye(3)]
+    return np.stack(out, axis=1).reshape(-1, n_columns)
+
+
+def _streamwise_segments(geometry, offsets):
+    """Unit-ring segments of q* (Eq. 9): the streamwise sides of every ring and the trailing-edge
+    segment of the last row, with the global ring index as column (kernels.ring_segments order)."""
+    A, B, col = [], [], []
+    for g, off in zip(geometry, offsets):
+        a, b, ring = kernels.ring_segments(g.ring_G)
+        side = np.arange(a.shape[0]) % 4
+        last_row = ring >= (g.ring_G.shape[0] - 2) * (g.ring_G.shape[1] - 1)
+        keep = (side == 1) | (side == 3) | ((side == 2) & last_row)
+        A.append(a[keep]), B.append(b[keep]), col.append(ring[keep] + off)
+    return np.concatenate(A), np.concatenate(B), np.concatenate(col)
+
+
+def _wake_segments(wakes):
+    """Unit-ring segments of all wake rings, column = global wake ring index (Gamma_w order)."""
+    A, B, col, off = [], [], [], 0
+    for w in wakes:
+        a, b, ring = kernels.ring_segments(w.X_G)
+        A.append(a), B.append(b), col.append(ring + off)
+        off += w.Gamma_w.size
+    return np.concatenate(A), np.concatenate(B), np.concatenate(col)
+
+
+def _wake_shift(surfaces, rows):
+    """B_b (n_w, n_b), B_w (n_w, n_w) of Eq. 6: row 0 takes the trailing-edge Gamma_b, row r the
+    previous row r-1, the last row is dropped (truncation, as wake.Wake.shed)."""
+    rb, cb, rw, cw = [], [], [], []
+    ob = ow = 0
+    for s in surfaces:
+        span = np.arange(s.N)
+        rb.append(ow + span), cb.append(ob + (s.M - 1) * s.N + span)
+        r = np.arange(1, rows)[:, None] * s.N + span
+        rw.append((ow + r).ravel()), cw.append((ow + r - s.N).ravel())
+        ob += s.M * s.N
+        ow += rows * s.N
+    rb, cb, rw, cw = (np.concatenate(v) for v in (rb, cb, rw, cw))
+    return (sp.csr_matrix((np.ones(rb.size), (rb, cb)), shape=(ow, ob)),
+            sp.csr_matrix((np.ones(rw.size), (rw, cw)), shape=(ow, ow)))
+
+
+def _rate_coefficients(dt, second_order):
+    """(c1, c0, cm1): Gamma_b_dot^(n+1) = c1 Gamma^(n+1) + c0 Gamma^n + cm1 Gamma^(n-1), from the
+    nonlinear solver's rate at constant dt."""
+    return tuple(_circulation_rate(g1, g0, gm1 if second_order else None, dt, dt, second_order)
+                 for g1, g0, gm1 in np.eye(3))
+
+
+# -- per-surface Jacobians -------------------------------------------------------------------
+def _force_jacobians(rho, args):
+    """d(panel forces)/d(Gamma, Gamma_dot, Q, q*, V_kin) of loads.panel_forces at its reference
+    arguments ``args`` (one surface), by complex step: (3 M N) x (M N) and (3 M N) x (3 M N)."""
+    M, N = args["Gamma"].shape
+
+    def along(name):
+        def forces(value):
+            return panel_forces(rho, **{**args, name: value})
+        return _complex_step(forces, args[name])
+
+    scalar = dict(in_shape=(M, N), out_shape=(M, N), n_in=1, n_out=3)
+    vector = dict(in_shape=(M, N), out_shape=(M, N), offsets=LOCAL, period=(1, 1), n_in=3, n_out=3)
+    return (_grid_jacobian(along("Gamma"), offsets=RING_TO_FORCES, period=(2, 3), **scalar),
+            _grid_jacobian(along("Gamma_dot"), offsets=RATE_TO_FORCES, period=(2, 1), **scalar),
+            *(_grid_jacobian(along(name), **vector) for name in ("Q", "q_star", "V_kin")))
+
+
+def _lattice_jacobians(geometry, V_kin, n):
+    """One surface: d(-V_kin . n)/d zeta (W_b's rotation term), d(n . X_dot_coll)/d zeta_dot and
+    the collocation interpolation d X_dot_coll / d zeta_dot (Eqs. 2-3, lattice functions)."""
+    X = geometry.X_G
+    M, N = X.shape[0] - 1, X.shape[1] - 1
+    grid = dict(in_shape=(M + 1, N + 1), out_shape=(M, N), offsets=CORNERS_TO_PANELS, period=(2, 2), n_in=3)
+    normal_wash = _complex_step(lambda Xc: -np.sum(V_kin * panel_normals_and_areas(Xc)[0], axis=-1), X)
+    return (_grid_jacobian(normal_wash, n_out=1, **grid),
+            _grid_jacobian(lambda v: np.sum(n * collocation_points(v.reshape(X.shape)), axis=-1).ravel(), n_out=1,
+                           **grid),
+            _grid_jacobian(lambda v: collocation_points(v.reshape(X.shape)).ravel(), n_out=3, diagonal=True, **grid))
+
+
+def _nodal_map(surface, x_a, R_a, C_Ga, n_nodes):
+    """(6 n_nodes) x (3 M N): panel forces in G -> [F_a, M_a] at the nodes (mapping.panel_loads_to_nodes)."""
+    M, N = surface.M, surface.N
+    nodes = np.asarray(surface.node_indices)
+    i, j = np.indices((M, N)).reshape(2, -1)
+    panel = i * N + j
+    rows, cols = _components(np.concatenate([nodes[j], nodes[j + 1]]), np.concatenate([panel, panel]), 3, 3)
+    rows, cols = np.concatenate([rows, rows + 3 * n_nodes]), np.concatenate([cols, cols])
+    color = ((i * 2 + j % 2)[:, None] * 3 + np.arange(3)).ravel()  # panels of one colour share no node
+
+    def loads(v):
+        F, Mo = np.zeros((n_nodes, 3)), np.zeros((n_nodes, 3))
+        panel_loads_to_nodes(nodes, x_a, v.reshape(M, N, 3) @ C_Ga, R_a, F, Mo)
+        return np.concatenate([F.ravel(), Mo.ravel()])
+
+    return _sparse_jacobian(loads, color, rows, cols)
+
+
+def _kinematic_jacobian(params, inputs):
+    """d[zeta_G; zeta_dot_G]/d[R_a, Psi, R_dot_a, Psi_dot, v_a, omega_a, delta] (Eqs. 33-34) by
+    complex step through lattice.surface_geometry."""
+    n = params.n_nodes
+    sizes = [3 * n] * 4 + [3, 3, params.n_controls]
+    names = NODAL_FIELDS + ("v_a", "omega_a", "delta")
+
+    def lattice(v):
+        parts = np.split(v, np.cumsum(sizes)[:-1])
+        fields = {k: getattr(inputs, k) + 1j * _H * p.reshape(np.shape(getattr(inputs, k)))
+                  for k, p in zip(names, parts)}
+        g = [surface_geometry(s, replace(inputs, **fields), params.R0_a) for s in params.surfaces]
+        return np.imag(np.concatenate([x.X_G.ravel() for x in g] + [x.X_dot_G.ravel() for x in g])) / _H
+
+    corner_node = np.concatenate([np.tile(np.asarray(s.node_indices), s.M + 1) for s in params.surfaces])
+    n_zeta = 3 * corner_node.size
+    rows, cols = _components(np.arange(corner_node.size), corner_node, 3, 3)
+    rows_nodal = np.concatenate([rows, rows + n_zeta] * 4)
+    cols_nodal = np.concatenate([cols + k * 3 * n for k in range(4) for _ in range(2)])
+    n_global = 6 + params.n_controls
+    rows_global = np.tile(np.arange(2 * n_zeta), n_global)
+    cols_global = np.repeat(12 * n + np.arange(n_global), 2 * n_zeta)
+    color = np.concatenate([np.tile(np.arange(3), n) + 3 * k for k in range(4)] + [12 + np.arange(n_global)])
+    return _sparse_jacobian(lattice, color, np.concatenate([rows_nodal, rows_global]),
+                            np.concatenate([cols_nodal, cols_global]))
+
+
+# -- the model -------------------------------------------------------------------------------
+def _check_settings(params, dt):
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be positive and finite, got {dt}")
+    if params.epsilon != 1.0:
+        raise ValueError(f"the linear UVLM needs epsilon = 1 (non-penetration at n+1), got {params.epsilon}")
+    if params.gust is not None:
+        raise ValueError("params.gust must be None: the linear UVLM takes the gust as its input u_g_G")
+
+
+class LinearUVLM:
+    """Discrete-time linear UVLM (module docstring) about the steady solution of ``inputs_ref``.
+
+    ``LinearUVLM(params, inputs_ref, dt)``: the reference is ``UVLM.solve_steady(inputs_ref, dt,
+    far_factor=None)`` (the fixed point of ``UVLM.step``, prescribed truncated wake), kept in
+    ``reference`` (UVLMOutputs) and ``Gamma_b_ref``, ``Gamma_w_ref``. params.free_wake is ignored
+    (prescribed wake, Sec. IV.C); params.epsilon must be 1 and params.gust None.
+
+    Matrices (numpy dense or scipy.sparse): ``A_b`` (dense, LU in ``lu``), ``A_w`` (dense),
+    ``B_b``, ``B_w`` (sparse), ``W`` (sparse, n_b x n_u), ``C`` (dense, n_y x n_x), ``D``
+    (sparse, n_y x n_u), ``T_beam`` (sparse, n_u x n_beam). ``step(x, u)`` advances one step;
+    ``state_matrix``, ``input_matrix``, ``descriptor`` give the assembled system.
+    """
+
+    def __init__(self, params, inputs_ref, dt):
+        params.validate()
+        _check_settings(params, dt)
+        self.params = replace(params, free_wake=False)
+        self.dt = float(dt)
+        inputs_ref = inputs_ref.validated(self.params)
+        self.inputs_ref = inputs_ref
+        self._build_reference(inputs_ref)
+        self._build_dynamics()
+        self._build_outputs(inputs_ref)
+        del self._U_w, self._U_s
+        self.T_beam = sp.block_diag([_kinematic_jacobian(self.params, inputs_ref), sp.identity(3 * self.n_b)],
+                                    format="csr")
+
+    # -- construction --------------------------------------------------------------------
+    def _build_reference(self, inputs_ref):
+        """Steady reference (fixed point of UVLM.step) and the velocities of Eqs. 2-9 on it."""
+        model = UVLM(self.params, inputs_ref)
+        self.reference = model.solve_steady(inputs_ref, self.dt, far_factor=None)
+        state = model.state
+        state.Gamma_b_old, state.dt_old = state.Gamma_b.copy(), self.dt  # at rest for ever: BDF2 history
+        self._model = model
+        self.geometry = state.geometry
+        self.Gamma_b_ref = state.Gamma_b.copy()
+        self.Gamma_w_ref = np.concatenate([w.Gamma_w.ravel() for w in state.wakes])
+        P, self.n_G, self.V_kin_ref, self.u_w_ref = model.collocation_velocities(state, state.geometry)
+        self.n_b, self.n_w = self.Gamma_b_ref.size, self.Gamma_w_ref.size
+        rc = self.params.core_radius
+        # velocity influence (3 n_b x n_w, 3 n_b x n_b) of the wake and of the q* segments (Eq. 9);
+        # needed only while building (63 MB for the Goland lattice)
+        self._U_w = _velocity_influence(P, *_wake_segments(state.wakes), self.n_w, rc)
+        self._U_s = _velocity_influence(P, *_streamwise_segments(self.geometry, model._offsets[:-1]), self.n_b, rc)
+        self.q_star_ref = (self._U_s @ self.Gamma_b_ref + self._U_w @ self.Gamma_w_ref).reshape(self.n_b, 3)
+
+    def _build_dynamics(self):
+        """A_b, A_w (Eq. 2), the wake shift (Eq. 6), W (Eq. 3) and the Gamma_b_dot rule."""
+        p = self.params
+        self.A_b = self._model.bound_influence_matrix(self.geometry)
+        self.lu = scipy.linalg.lu_factor(self.A_b, check_finite=False)
+        self.A_w = np.einsum("kc,kcw->kw", self.n_G, self._U_w.reshape(self.n_b, 3, self.n_w))
+        self.B_b, self.B_w = _wake_shift(p.surfaces, int(p.wake_rows))
+        self.rate = _rate_coefficients(self.dt, p.second_order_Gamma_dot)
+        self.n_x = 2 * self.n_b + self.n_w + (self.n_b if p.second_order_Gamma_dot else 0)
+        lattice = [_lattice_jacobians(g, V, n) for g, V, n in
+                   zip(self.geometry, self._split(self.V_kin_ref), self._split(self.n_G))]
+        W_zeta, W_zeta_dot, self._interpolation = (sp.block_diag(m, format="csr") for m in zip(*lattice))
+        k = np.arange(self.n_b)
+        W_g = sp.csr_matrix((-self.n_G.ravel(), (np.repeat(k, 3), np.arange(3 * self.n_b))),
+                            shape=(self.n_b, 3 * self.n_b))
+        self.n_zeta = W_zeta.shape[1]
+        self.W = sp.hstack([W_zeta, W_zeta_dot, W_g], format="csr")
+        self.n_u = self.W.shape[1]
+
+    def _build_outputs(self, inputs_ref):
+        """C, D of y = [F_a, M_a] (Eqs. 7-9 linearised at fixed geometry, mapped by Eqs. 35-36)."""
+        p = self.params
+        C_Ga = quat_to_rotation(inputs_ref.quat)
+        J, X = [], []
+        for s, g, G, Q, qs, V in zip(p.surfaces, self.geometry, self._split(self.Gamma_b_ref),
+                                     self._split(self.V_kin_ref + self.u_w_ref), self._split(self.q_star_ref),
+                                     self._split(self.V_kin_ref)):
+            n, area = g.normal_area_G
+            tau_i, tau_j, db, dc, _ = panel_frames(g.X_G, g.ring_G)
+            args = dict(n=n, area=area, tau_i=tau_i, tau_j=tau_j, db=db, dc=dc, Gamma=G,
+                        Gamma_dot=np.zeros_like(G), Q=Q, q_star=qs, V_kin=V)
+            J.append(_force_jacobians(p.rho, args))
+            X.append(_nodal_map(s, panel_frames(g.X_a, g.ring_a)[4], inputs_ref.R_a, C_Ga, p.n_nodes))
+        J_G, J_Gd, J_Q, J_qs, J_V = (sp.block_diag(m, format="csr") for m in zip(*J))
+        X = sp.hstack(X, format="csr")
+        self.n_y = X.shape[0]
+        blocks = [(X @ J_G).toarray() + (X @ J_qs) @ self._U_s, (X @ (J_Q + J_qs)) @ self._U_w, (X @ J_Gd).toarray(),
+                  np.zeros((self.n_y, self.n_x - 2 * self.n_b - self.n_w))]
+        self.C = np.hstack([np.asarray(b) for b in blocks])
+        kinematic = X @ (J_Q + J_V)  # V_kin = u_inf + u_g - X_dot enters Q and the force directions
+        self.D = sp.hstack([sp.csr_matrix((self.n_y, self.n_zeta)), -kinematic @ self._interpolation, kinematic],
+                           format="csr")
+
+    def _split(self, values):
+        """Per-surface (M, N, ...) views of a panel array (n_b, ...)."""
+        return self._model._split(values)
+
+    # -- time stepping -------------------------------------------------------------------
+    def _parts(self, x):
+        nb, nw = self.n_b, self.n_w
+        Gb, Gw, Gd = x[:nb], x[nb:nb + nw], x[nb + nw:2 * nb + nw]
+        return Gb, Gw, Gd, (x[2 * nb + nw:] if self.params.second_order_Gamma_dot else np.zeros(nb))
+
+    def _advance(self, x, rhs):
+        """x^(n+1) for the non-penetration right-hand side W u^(n+1) = rhs."""
+        Gb, Gw, _, Go = self._parts(x)
+        Gw1 = self.B_b @ Gb + self.B_w @ Gw
+        with _BLAS.limit(limits=1, user_api="blas"):  # BLAS threads against numba's: 10x slower (solver.py)
+            Gb1 = scipy.linalg.lu_solve(self.lu, rhs - self.A_w @ Gw1, check_finite=False)
+        c1, c0, cm1 = self.rate
+        parts = [Gb1, Gw1, c1 * Gb1 + c0 * Gb + cm1 * Go] + ([Gb] if self.params.second_order_Gamma_dot else [])
+        return np.concatenate(parts)
+
+    def step(self, x, u):
+        """(x^(n+1), y^(n+1)) from the state x^n and the inputs u^(n+1) at the end of the step."""
+        x = finite_array("x", x, (self.n_x,))
+        u = finite_array("u", u, (self.n_u,))
+        x1 = self._advance(x, self.W @ u)
+        with _BLAS.limit(limits=1, user_api="blas"):
+            return x1, self.C @ x1 + self.D @ u
+
+    # -- assembled system ----------------------------------------------------------------
+    def state_matrix(self, form="operator"):
+        """A of x^(n+1) = A x^n + B u^(n+1): a LinearOperator (cheap products) or 'sparse' (csr,
+        with the dense rows of Gamma_b and Gamma_b_dot: n_b x (n_b + n_w) twice)."""
+        if form == "operator":
+            zero = np.zeros(self.n_b)
+            return LinearOperator((self.n_x, self.n_x), matvec=lambda x: self._advance(np.ravel(x), zero),
+                                  dtype=float)
+        if form != "sparse":
+            raise ValueError(f"form must be 'operator' or 'sparse', got {form!r}")
+        H = scipy.linalg.lu_solve(self.lu, self.A_w, check_finite=False)
+        A_bb, A_bw = (-(B.T @ H.T).T for B in (self.B_b, self.B_w))
+        c1, c0, cm1 = self.rate
+        I_b = sp.identity(self.n_b)
+        rows = [[A_bb, A_bw, None], [self.B_b, self.B_w, None],
+                [c1 * A_bb + c0 * I_b, c1 * A_bw, sp.csr_matrix((self.n_b, self.n_b))]]
+        if self.params.second_order_Gamma_dot:
+            rows[2].append(cm1 * I_b)
+            rows[0].append(None), rows[1].append(None)
+            rows.append([I_b, None, None, None])
+        return sp.bmat(rows, format="csr")
+
+    def input_matrix(self, beam=False):
+        """B (dense) of x^(n+1) = A x^n + B u^(n+1); beam=True: B T_beam (beam-level inputs)."""
+        W = self.W @ self.T_beam if beam else self.W
+        B_b = scipy.linalg.lu_solve(self.lu, W.toarray(), check_finite=False)
+        rows = [B_b, np.zeros((self.n_w, W.shape[1])), self.rate[0] * B_b]
+        if self.params.second_order_Gamma_dot:
+            rows.append(np.zeros((self.n_b, W.shape[1])))
+        return np.vstack(rows)
+
+    def descriptor(self):
+        """(E, F, G), scipy.sparse, of E x^(n+1) = F x^n + G u^(n+1) (A_b and A_w blocks stored dense)."""
+        c1, c0, cm1 = self.rate
+        nb = self.n_b
+        I_b, I_w, Z_b = sp.identity(nb), sp.identity(self.n_w), sp.csr_matrix((nb, nb))
+        E = [[sp.csr_matrix(self.A_b), sp.csr_matrix(self.A_w), None], [None, I_w, None], [-c1 * I_b, None, I_b]]
+        F = [[Z_b, None, None], [self.B_b, self.B_w, None], [c0 * I_b, None, Z_b]]
+        if self.params.second_order_Gamma_dot:
+            for M in (E, F):
+                for r in M:
+                    r.append(None)
+            E.append([None, None, None, I_b])
+            F[2][3] = cm1 * I_b
+            F.append([I_b, None, None, None])
+        G = sp.vstack([self.W, sp.csr_matrix((self.n_x - nb, self.n_u))], format="csr")
+        return sp.bmat(E, format="csr"), sp.bmat(F, format="csr"), G
+
+    # -- beam-level inputs ---------------------------------------------------------------
+    def input_from_beam(self, R_a=None, Psi=None, R_dot_a=None, Psi_dot=None, v_a=None, omega_a=None,
+                        delta=None, u_g_G=None):
+        """u = T_beam [R_a, Psi, R_dot_a, Psi_dot, v_a, omega_a, delta, u_g_G] from perturbations
+        (None = 0): nodal (n_nodes, 3) in a [m, rad, m/s, rad/s], v_a, omega_a (3,) in a, delta
+        (n_controls,) [rad], u_g_G (n_panels, 3) [m/s, G] at the collocation points."""
+        n, k = self.params.n_nodes, self.params.n_controls
+        shapes = dict(R_a=(n, 3), Psi=(n, 3), R_dot_a=(n, 3), Psi_dot=(n, 3), v_a=(3,), omega_a=(3,),
+                      delta=(k,), u_g_G=(self.n_b, 3))
+        given = dict(R_a=R_a, Psi=Psi, R_dot_a=R_dot_a, Psi_dot=Psi_dot, v_a=v_a, omega_a=omega_a, delta=delta,
+                     u_g_G=u_g_G)
+        parts = [np.zeros(int(np.prod(s))) if given[name] is None else finite_array(name, given[name], s).ravel()
+                 for name, s in shapes.items()]
+        return self.T_beam @ np.concatenate(parts)
+
+    @cached_property
+    def H_w(self):
+        """A_b^-1 A_w (n_b x n_w, dense): the bound circulation a unit wake ring induces (Eq. 2);
+        speed-independent, so at_flight copies share it once computed."""
+        with _BLAS.limit(limits=1, user_api="blas"):
+            return scipy.linalg.lu_solve(self.lu, self.A_w, check_finite=False)
+
+    def at_flight(self, V_inf, rho=None):
+        """This model at free-stream speed ``V_inf`` [m/s] and density ``rho`` (None: this one's)
+        with ``dt`` scaled by V_inf_0 / V_inf, about the same (rigid, at rest) lattice and angle of
+        attack: the wake rows keep their length, so A_b, A_w, the wake shift and the kinematics do
+        not change, and every velocity, circulation and load of the reference scales with V
+        (loads with rho V^2). Exact for a reference lattice at rest (no R_dot_a, v_a, omega_a):
+        ValueError otherwise. The nonlinear ``reference_model`` is not carried over."""
+        moving = [k for k in ("R_dot_a", "Psi_dot", "v_a", "omega_a") if np.any(getattr(self.inputs_ref, k))]
+        if moving:
+            raise ValueError(f"at_flight: the reference lattice moves ({', '.join(moving)}); build a new model")
+        if not (np.isfinite(V_inf) and V_inf > 0):
+            raise ValueError(f"V_inf: must be > 0, got {V_inf}")
+        rho = self.params.rho if rho is None else float(rho)
+        if not (np.isfinite(rho) and rho > 0):
+            raise ValueError(f"rho: must be > 0, got {rho}")
+        r, q = V_inf / self.params.V_inf, rho / self.params.rho
+        out = copy.copy(self)
+        out.params = replace(self.params, V_inf=float(V_inf), rho=rho)
+        out.dt = self.dt / r
+        out.rate = tuple(r * c for c in self.rate)
+        for name in ("Gamma_b_ref", "Gamma_w_ref", "V_kin_ref", "u_w_ref", "q_star_ref"):
+            setattr(out, name, r * getattr(self, name))
+        loads = {k: q * r ** 2 * getattr(self.reference, k)
+                 for k in ("F_a", "M_a", "F_total_a", "M_total_a", "F_total_G", "M_total_G", "F_panel_G")}
+        out.reference = replace(self.reference, Gamma_b=r * self.reference.Gamma_b,
+                                Gamma_w_total=r * self.reference.Gamma_w_total, **loads)
+        W = self.W.tocsc(copy=True)
+        W[:, :self.n_zeta] *= r                                    # -V_kin . delta(n): with V
+        out.W = W.tocsr()
+        nb, nw = self.n_b, self.n_w
+        out.C = self.C * q
+        out.C[:, :nb + nw] *= r                                    # Gamma and wake terms: rho V
+        out.D = self.D * (q * r)
+        out._scaled = True  # _model (lattice bookkeeping) is shared; its state is at the old speed
+        return out
+
+    def reference_model(self):
+        """A nonlinear ``UVLM`` (prescribed wake) in the reference equilibrium, with the BDF2
+        history of a lattice at rest for ever (its steps from there match this model to first order)."""
+        if getattr(self, "_scaled", False):
+            raise ValueError("reference_model: not available for a model made by at_flight")
+        return copy.deepcopy(self._model)
+
+    def reference_inputs(self):
+        """Copy of the reference UVLMInputs."""
+        return UVLMInputs(**{k: np.copy(v) for k, v in vars(self.inputs_ref).items()})

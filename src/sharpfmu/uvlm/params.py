@@ -1,0 +1,202 @@
+"""Parameters, inputs and outputs of the UVLM (OpenFAST-like explicit p / u / y).
+
+Frames: G inertial (x downstream for alpha = beta = 0, z up), a body frame, B section
+frame. Every array name carries its frame. SI units.
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sharpfmu.common.validation import finite_array
+
+
+@dataclass(frozen=True)
+class Surface:
+    """One lifting surface: M x N vortex rings on rigid chordwise sections (Eq. 33).
+
+    node_indices : (N+1,) int   beam nodes carrying the N+1 spanwise lattice lines
+    xi_a         : (N+1, M+1, 3) m  chordwise lattice points relative to their beam node,
+                   in a components of the reference configuration (reference Psi = 0,
+                   so xi_B = xi_a); point 0 is the leading edge, M the trailing edge.
+    control_index: index into ``UVLMInputs.delta`` of the flap of this surface, -1 none
+    hinge_index  : chordwise point of the hinge line; points aft of it rotate by delta
+                   about the local spanwise hinge line (positive: trailing edge down
+                   for a surface whose lines run along +y_a)
+    ref_area, ref_chord : m^2, m for CL, CDi, CM (default: planform area, mean chord)
+    """
+    name: str
+    node_indices: np.ndarray
+    xi_a: np.ndarray
+    control_index: int = -1
+    hinge_index: int = 0
+    ref_area: float = 0.0
+    ref_chord: float = 0.0
+
+    @property
+    def M(self):
+        return self.xi_a.shape[1] - 1
+
+    @property
+    def N(self):
+        return self.xi_a.shape[0] - 1
+
+
+@dataclass(frozen=True)
+class Gust:
+    """Discrete gust frozen in the air (moves with the free stream).
+
+    Penetration depth of point x_G at time t: d = x0 - e_x . (x_G - u_inf_G t).
+    '1-cos': w = amplitude/2 (1 - cos(2 pi d/length)) for 0 <= d <= length;
+    'sharp': w = amplitude for d >= 0. Velocity w * direction_G [m/s].
+    """
+    kind: str = "1-cos"
+    length: float = 10.0
+    amplitude: float = 1.0
+    x0: float = 0.0
+    direction_G: tuple = (0.0, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class UVLMParams:
+    """Model data and settings.
+
+    R0_a        : (n_nodes, 3) m  reference beam node positions (default inputs)
+    rho         : kg/m^3
+    V_inf, alpha, beta : free stream in G, u_inf_G = V_inf (cos a cos b, -sin b, sin a cos b)
+    wake_rows   : rows kept per surface (truncation, preallocated)
+    free_wake   : convect wake corners with induced velocities (Eq. 5) or free stream
+    core_radius : m, Vatistas core of every segment
+    epsilon     : time-integration point of Eq. (2), geometry X_b^(n+eps) in A_b, A_w, W_b
+    second_order_Gamma_dot : dGamma_b/dt by BDF2 (True) or first-order backward difference
+    gust        : Gust or None
+    ref_point_a : (3,) m  moment reference of CM (the total moments are about the a origin)
+    """
+    surfaces: tuple
+    R0_a: np.ndarray
+    rho: float = 1.225
+    V_inf: float = 10.0
+    alpha: float = 0.0
+    beta: float = 0.0
+    wake_rows: int = 100
+    free_wake: bool = False
+    core_radius: float = 1e-4
+    epsilon: float = 1.0
+    second_order_Gamma_dot: bool = True
+    gust: Gust = None
+    ref_point_a: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    @property
+    def n_nodes(self):
+        return self.R0_a.shape[0]
+
+    @property
+    def n_controls(self):
+        return 1 + max([s.control_index for s in self.surfaces] + [-1])
+
+    @property
+    def u_inf_G(self):
+        ca, sa, cb, sb = np.cos(self.alpha), np.sin(self.alpha), np.cos(self.beta), np.sin(self.beta)
+        return self.V_inf * np.array([ca * cb, -sb, sa * cb])
+
+    def validate(self):
+        """Raise ValueError naming the first bad parameter."""
+        finite_array("R0_a", self.R0_a, (None, 3))
+        for name in ("rho", "V_inf", "alpha", "beta", "core_radius", "epsilon"):
+            if not np.isfinite(getattr(self, name)):
+                raise ValueError(f"{name} is not finite")
+        if self.rho <= 0:
+            raise ValueError("rho must be positive")
+        if int(self.wake_rows) < 1:
+            raise ValueError("wake_rows must be >= 1")
+        if not 0.0 <= self.epsilon <= 1.0:
+            raise ValueError("epsilon must lie in [0, 1]")
+        if self.core_radius < 0:
+            raise ValueError("core_radius must be >= 0")
+        if not self.surfaces:
+            raise ValueError("at least one surface is needed")
+        for s in self.surfaces:
+            xi = finite_array(f"surface {s.name!r} xi_a", s.xi_a, (None, None, 3))
+            if xi.shape[0] < 2 or xi.shape[1] < 2:
+                raise ValueError(f"surface {s.name!r} needs M >= 1 and N >= 1")
+            nodes = np.asarray(s.node_indices)
+            if nodes.shape != (xi.shape[0],) or nodes.min() < 0 or nodes.max() >= self.n_nodes:
+                raise ValueError(f"surface {s.name!r} node_indices must be {xi.shape[0]} valid node numbers")
+            chord = np.linalg.norm(xi[:, -1] - xi[:, 0], axis=-1)
+            if np.any(chord <= 0):
+                raise ValueError(f"surface {s.name!r} has zero chord at section(s) {np.flatnonzero(chord <= 0)}")
+            if not 0 <= s.hinge_index <= s.M:
+                raise ValueError(f"surface {s.name!r} hinge_index out of range")
+        if self.gust is not None and self.gust.kind not in ("1-cos", "sharp"):
+            raise ValueError(f"gust kind must be '1-cos' or 'sharp', got {self.gust.kind!r}")
+        if self.gust is not None and self.gust.kind == "1-cos" and not self.gust.length > 0:
+            raise ValueError("gust length must be positive")
+
+
+@dataclass
+class UVLMInputs:
+    """Inputs at the end of a step.
+
+    R_a, Psi       : (n_nodes, 3) beam node positions [m] and CRVs (a -> B)
+    R_dot_a, Psi_dot : (n_nodes, 3) their time derivatives [m/s, 1/s]
+    v_a, omega_a   : (3,) body-frame origin velocity [m/s] and angular velocity [rad/s], in a
+    quat           : (4,) a-frame orientation in G (scalar first, C^{Ga} of Eq. 29)
+    p_G            : (3,) m  a-frame origin in G
+    delta          : (n_controls,) rad  control-surface deflections
+    """
+    R_a: np.ndarray
+    Psi: np.ndarray
+    R_dot_a: np.ndarray
+    Psi_dot: np.ndarray
+    v_a: np.ndarray
+    omega_a: np.ndarray
+    quat: np.ndarray
+    p_G: np.ndarray
+    delta: np.ndarray
+
+    @classmethod
+    def at_rest(cls, params, **overrides):
+        """Undeformed, non-moving structure at the origin; fields overridable by keyword."""
+        n = params.n_nodes
+        values = dict(R_a=params.R0_a.copy(), Psi=np.zeros((n, 3)), R_dot_a=np.zeros((n, 3)),
+                      Psi_dot=np.zeros((n, 3)), v_a=np.zeros(3), omega_a=np.zeros(3),
+                      quat=np.array([1.0, 0, 0, 0]), p_G=np.zeros(3), delta=np.zeros(params.n_controls))
+        values.update(overrides)
+        return cls(**values)
+
+    def validated(self, params):
+        """Copy with float arrays of the right shapes, or ValueError naming the bad input."""
+        n = params.n_nodes
+        shapes = dict(R_a=(n, 3), Psi=(n, 3), R_dot_a=(n, 3), Psi_dot=(n, 3), v_a=(3,),
+                      omega_a=(3,), quat=(4,), p_G=(3,), delta=(params.n_controls,))
+        out = UVLMInputs(**{k: finite_array(k, getattr(self, k), s) for k, s in shapes.items()})
+        norm = np.linalg.norm(out.quat)
+        if abs(norm - 1.0) > 1e-6:
+            raise ValueError(f"quat must be a unit quaternion, |quat| = {norm}")
+        return out
+
+
+@dataclass
+class UVLMOutputs:
+    """Outputs at the end of a step.
+
+    F_a, M_a             : (n_nodes, 3) nodal forces [N] and moments about the node [N m], a (Eq. 36)
+    F_total_a, M_total_a : (3,) resultant force and moment about the a origin, a
+    F_total_G, M_total_G : (3,) the same in G components
+    CL, CDi, CY, CM      : (n_surfaces,) per-surface coefficients in wind axes (CM about ref_point_a)
+    F_panel_G            : (n_panels, 3) N  panel forces (Eq. 35), surfaces concatenated, (M, N) C-order
+    Gamma_b              : (n_panels,) m^2/s  bound ring circulations
+    Gamma_w_total        : m^2/s  sum of wake ring circulations (all surfaces)
+    """
+    F_a: np.ndarray
+    M_a: np.ndarray
+    F_total_a: np.ndarray
+    M_total_a: np.ndarray
+    F_total_G: np.ndarray
+    M_total_G: np.ndarray
+    CL: np.ndarray
+    CDi: np.ndarray
+    CY: np.ndarray
+    CM: np.ndarray
+    F_panel_G: np.ndarray
+    Gamma_b: np.ndarray
+    Gamma_w_total: float

@@ -1,0 +1,325 @@
+"""UVLM time stepping (Eqs. 2-6) and steady solution, with all state in one UVLMState.
+
+Per step n -> n+1 (``UVLM.step``):
+1. wake convection velocities at the wake corners of step n: free stream (prescribed
+   wake) or free stream + gust + velocity induced by all bound and wake rings with
+   Gamma^n (free wake, Eq. 5);
+2. lattice X_b^(n+1) and its velocities from the beam inputs (Eqs. 33-34); each wake
+   moves one line downstream, line 0 attaches to the trailing edge and row 0 takes the
+   trailing-edge circulation Gamma_b^n (Kutta, Eqs. 4 and 6);
+3. non-penetration (Eqs. 2-3) at the collocation points of X_b^(n+eps):
+   A_b Gamma_b^(n+1) = -n . (V_kin + u_wake), V_kin = u_inf + u_gust - X_dot_b, u_gust
+   averaged over each panel's chord line;
+4. dGamma_b/dt by second-order backward difference (BDF2; first step and
+   ``second_order_Gamma_dot=False``: first order), panel loads (Eqs. 7-9), nodal loads (Eqs. 35-36).
+A_b depends only on the lattice in the a frame; its LU factors are reused while that
+lattice is unchanged (rigid motion of a does not change A_b).
+"""
+import copy
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from threadpoolctl import ThreadpoolController
+
+from sharpfmu.common.rotations import quat_to_rotation
+from sharpfmu.uvlm import kernels
+from sharpfmu.uvlm.gust import gust_panel_velocity_G, gust_velocity_G
+from sharpfmu.uvlm.lattice import (check_geometry, collocation_points, interpolate_geometry,
+                               panel_normals_and_areas, surface_geometry)
+from sharpfmu.uvlm.loads import panel_forces, panel_frames
+from sharpfmu.uvlm.mapping import panel_loads_to_nodes
+from sharpfmu.uvlm.params import UVLMOutputs
+from sharpfmu.uvlm.wake import Wake
+
+# The panel systems are small (10^2..10^3 unknowns): one BLAS thread is fastest, and BLAS
+# threads competing with numba's on 2 cores made a 0.3 ms solve take 100 ms (measured).
+_BLAS = ThreadpoolController()
+
+
+@dataclass
+class UVLMState:
+    """Everything that evolves: x_A of Eq. (1) plus the lattice of the last step.
+
+    t : s;  Gamma_b, Gamma_b_dot : (n_panels,);  wakes : one Wake per surface (X_w in G,
+    Gamma_w);  geometry : one lattice.SurfaceGeometry per surface at time t;
+    Gamma_b_old, dt_old : Gamma_b one step earlier and that step's dt (for the
+    second-order dGamma/dt), None / 0 before the first step.
+    """
+    t: float
+    Gamma_b: np.ndarray
+    Gamma_b_dot: np.ndarray
+    wakes: list
+    geometry: list
+    Gamma_b_old: np.ndarray = None
+    dt_old: float = 0.0
+
+    def copy(self):
+        """Independent deep copy (for FMU get/set state)."""
+        return copy.deepcopy(self)
+
+
+def _circulation_rate(G1, G0, Gm1, h1, h0, second_order):
+    """dGamma/dt at n+1: backward difference, or variable-step BDF2 when Gamma^(n-1) is known."""
+    if not second_order or Gm1 is None:
+        return (G1 - G0) / h1
+    return ((2 * h1 + h0) / (h1 * (h1 + h0)) * G1 - (h1 + h0) / (h1 * h0) * G0
+            + h1 / (h0 * (h1 + h0)) * Gm1)
+
+
+def _push_far_line(wakes, distance):
+    """Move the last corner line of every wake ``distance`` [m] behind the one before it (semi-infinite wake)."""
+    for w in wakes:
+        tail = w.X_G[-2] - w.X_G[-3] if w.X_G.shape[0] > 2 else w.X_G[-1] - w.X_G[0]
+        w.X_G[-1] = w.X_G[-2] + distance * tail / np.linalg.norm(tail, axis=-1, keepdims=True)
+
+
+class UVLM:
+    """Unsteady vortex-lattice model of several lifting surfaces.
+
+    ``UVLM(params, inputs0, t0)`` starts from rest (no wake, Gamma = 0) at the lattice of
+    inputs0; ``step(t, dt, inputs)`` advances to t + dt with inputs at t + dt;
+    ``solve_steady(inputs, dt)`` replaces the state by the steady solution.
+    """
+
+    def __init__(self, params, inputs0, t0=0.0):
+        params.validate()
+        self.params = params
+        sizes = [s.M * s.N for s in params.surfaces]
+        self._offsets = np.concatenate([[0], np.cumsum(sizes)])
+        self._lu_key = None
+        self._lu = None
+        inputs0 = inputs0.validated(params)
+        geometry = self._geometry(inputs0)
+        wakes = [Wake.empty(int(params.wake_rows), g.ring_G[-1]) for g in geometry]
+        n = self._offsets[-1]
+        self.state = UVLMState(t=float(t0), Gamma_b=np.zeros(n), Gamma_b_dot=np.zeros(n),
+                               wakes=wakes, geometry=geometry)
+
+    # -- geometry -----------------------------------------------------------------
+    def _geometry(self, inputs):
+        geometry = [surface_geometry(s, inputs, self.params.R0_a) for s in self.params.surfaces]
+        for s, g in zip(self.params.surfaces, geometry):
+            check_geometry(s, g)
+        return geometry
+
+    def _split(self, values):
+        """Per-surface (M, N, ...) views of a concatenated panel array."""
+        return [values[a:b].reshape((s.M, s.N) + values.shape[1:])
+                for s, a, b in zip(self.params.surfaces, self._offsets[:-1], self._offsets[1:])]
+
+    def _bound_segments(self, geometry, Gamma_b):
+        parts = []
+        for g, G in zip(geometry, self._split(Gamma_b)):
+            parts.extend(kernels.grid_segments(g.ring_G, G))
+        return kernels.concat_segments(parts)
+
+    def _wake_segments(self, wakes):
+        parts = []
+        for w in wakes:
+            if w.n_rows:
+                parts.extend(kernels.grid_segments(w.active_corners, w.active_Gamma))
+        return kernels.concat_segments(parts)
+
+    def _lu_factors(self, geometry):
+        """LU of A_b (Eq. 2) from the a-frame lattice, cached while it is unchanged."""
+        key = [g.ring_a for g in geometry]
+        if self._lu_key is not None and all(np.array_equal(a, b) for a, b in zip(key, self._lu_key)):
+            return self._lu
+        A_b = self.bound_influence_matrix(geometry)
+        with _BLAS.limit(limits=1, user_api="blas"):
+            self._lu = scipy.linalg.lu_factor(A_b, check_finite=False)
+        self._lu_key = [k.copy() for k in key]
+        return self._lu
+
+    def bound_influence_matrix(self, geometry):
+        """A_b of Eq. (2), (n_panels, n_panels), from the a-frame lattice of one SurfaceGeometry per surface."""
+        P, n, A, B, col = [], [], [], [], []
+        for g, off in zip(geometry, self._offsets[:-1]):
+            normals, _ = panel_normals_and_areas(g.X_a)
+            P.append(collocation_points(g.X_a).reshape(-1, 3))
+            n.append(normals.reshape(-1, 3))
+            a, b, ring = kernels.ring_segments(g.ring_a)
+            A.append(a), B.append(b), col.append(ring + off)
+        return kernels.normal_influence_matrix(np.concatenate(P), np.concatenate(n), np.concatenate(A),
+                                               np.concatenate(B), np.concatenate(col),
+                                               self._offsets[-1], self.params.core_radius)
+
+    # -- velocities ---------------------------------------------------------------
+    def _wake_corner_velocity(self, state):
+        """Velocity (per wake, (n_rows+1, N+1, 3)) of the wake corners at the state's time (Eqs. 4-5)."""
+        if not self.params.free_wake:
+            return [np.broadcast_to(self.params.u_inf_G, w.active_corners.shape) for w in state.wakes]
+        return self._wake_corner_velocity_free(state)
+
+    def _wake_corner_velocity_free(self, state):
+        """u_inf + u_gust + velocity induced by all bound and wake rings at the wake corners."""
+        u_inf = self.params.u_inf_G
+        corners = [w.active_corners for w in state.wakes]
+        P = np.concatenate([c.reshape(-1, 3) for c in corners])
+        A, B, G = kernels.concat_segments([self._bound_segments(state.geometry, state.Gamma_b),
+                                           self._wake_segments(state.wakes)])
+        u = (kernels.induced_velocity(P, A, B, G, self.params.core_radius) + u_inf
+             + gust_velocity_G(self.params.gust, P, state.t, u_inf))
+        sizes = np.cumsum([c.shape[0] * c.shape[1] for c in corners])[:-1]
+        return [v.reshape(c.shape) for v, c in zip(np.split(u, sizes), corners)]
+
+    def _kinematic_velocity(self, geometry_solve, geometry_new, t):
+        """Collocation points and V_kin = u_inf + u_gust - X_dot there (n_panels, 3), G (Eq. 3).
+
+        u_gust is the gust velocity averaged over each panel of geometry_solve
+        (gust.gust_panel_velocity_G), so a sharp front inside a panel counts with the
+        covered fraction of its chord instead of switching on at the collocation point.
+        """
+        P = np.concatenate([g.collocation_G.reshape(-1, 3) for g in geometry_solve])
+        X_dot = np.concatenate([g.collocation_velocity_G.reshape(-1, 3) for g in geometry_new])
+        u_inf = self.params.u_inf_G
+        u_gust = np.concatenate([gust_panel_velocity_G(self.params.gust, g.X_G, t, u_inf).reshape(-1, 3)
+                                 for g in geometry_solve])
+        return P, u_inf + u_gust - X_dot
+
+    # -- stepping -----------------------------------------------------------------
+    def step(self, t, dt, inputs):
+        """Advance the state from t to t + dt; inputs describe the structure at t + dt."""
+        if not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be positive and finite, got {dt}")
+        inputs = inputs.validated(self.params)
+        old = self.state
+        geometry_new = self._geometry(inputs)
+        V_w = self._wake_corner_velocity(old)
+        Gamma_te = [G[-1].copy() for G in self._split(old.Gamma_b)]
+        new = UVLMState(t=float(t + dt), Gamma_b=old.Gamma_b.copy(), Gamma_b_dot=old.Gamma_b_dot.copy(),
+                        wakes=copy.deepcopy(old.wakes), geometry=geometry_new)
+        for w, v, g, G in zip(new.wakes, V_w, geometry_new, Gamma_te):
+            w.shed(v * dt, g.ring_G[-1], G)
+        geometry_solve = [interpolate_geometry(g0, g1, self.params.epsilon)
+                          for g0, g1 in zip(old.geometry, geometry_new)]
+        velocities = self.collocation_velocities(new, geometry_solve)
+        P, n, V_kin, u_w = velocities
+        rhs = -np.sum(n * (V_kin + u_w), axis=-1)
+        lu = self._lu_factors(geometry_solve)
+        with _BLAS.limit(limits=1, user_api="blas"):
+            new.Gamma_b = scipy.linalg.lu_solve(lu, rhs, check_finite=False)
+        if not np.all(np.isfinite(new.Gamma_b)):
+            raise ValueError("non-finite bound circulation: degenerate lattice or wake; state not advanced")
+        new.Gamma_b_dot = _circulation_rate(new.Gamma_b, old.Gamma_b, old.Gamma_b_old, dt, old.dt_old,
+                                            self.params.second_order_Gamma_dot)
+        new.Gamma_b_old, new.dt_old = old.Gamma_b, float(dt)
+        outputs = self._outputs(new, geometry_solve, inputs, velocities)
+        self.state = new
+        return outputs
+
+    def collocation_velocities(self, state, geometry):
+        """Collocation points, normals, V_kin and wake-induced velocity (n_panels, 3), G, of the
+        solve lattice ``geometry`` with the kinematic velocities of ``state.geometry``."""
+        P, V_kin = self._kinematic_velocity(geometry, state.geometry, state.t)
+        n = np.concatenate([g.normal_area_G[0].reshape(-1, 3) for g in geometry])
+        A, B, G = self._wake_segments(state.wakes)
+        return P, n, V_kin, kernels.induced_velocity(P, A, B, G, self.params.core_radius)
+
+    def solve_steady(self, inputs, dt, relax_iterations=0, relaxation=0.5, far_factor=1000.0):
+        """Steady solution: wake of wake_rows rows (length |V| dt each) along the relative flow.
+
+        Every wake strip carries the trailing-edge circulation; the last wake line is
+        pushed far_factor x (lattice size) downstream so the wake acts as semi-infinite.
+        far_factor=None keeps it one row behind the previous one: the wake ends after
+        wake_rows rows as in ``step``, and the solution is the fixed point of ``step``
+        (prescribed wake, rigid lattice at rest).
+        relax_iterations > 0 relaxes the wake corners into a free-wake shape (each line
+        marched from the trailing edge with the local velocity, under-relaxed). Replaces
+        the state (Gamma_b_dot = 0) and returns the outputs.
+        """
+        inputs = inputs.validated(self.params)
+        p = self.params
+        geometry = self._geometry(inputs)
+        size = max(np.ptp(g.X_G.reshape(-1, 3), axis=0).max() for g in geometry)
+        te = [g.ring_G[-1] for g in geometry]
+        V_te = [p.u_inf_G + gust_velocity_G(p.gust, x, 0.0, p.u_inf_G) - g.X_dot_G[-1]
+                for x, g in zip(te, geometry)]
+        wakes = [Wake.empty(int(p.wake_rows), x) for x in te]
+        for w, x, v in zip(wakes, te, V_te):
+            k = np.arange(w.X_G.shape[0])[:, None, None]
+            w.X_G[:] = x + k * dt * v
+            w.n_rows = w.Gamma_w.shape[0]
+        state = UVLMState(t=self.state.t, Gamma_b=np.zeros(self._offsets[-1]),
+                          Gamma_b_dot=np.zeros(self._offsets[-1]), wakes=wakes, geometry=geometry)
+        for iteration in range(relax_iterations + 1):
+            if far_factor is not None:
+                _push_far_line(wakes, far_factor * size)
+            self._solve_steady_circulation(state, geometry)
+            if iteration < relax_iterations:
+                V_w = self._wake_corner_velocity_free(state)
+                for w, v in zip(wakes, V_w):
+                    marched = w.X_G[0] + dt * np.concatenate([np.zeros_like(v[:1]), np.cumsum(v[:-1], axis=0)])
+                    w.X_G[:] = (1 - relaxation) * w.X_G + relaxation * marched
+        velocities = self.collocation_velocities(state, geometry)
+        self.state = state
+        return self._outputs(state, geometry, inputs, velocities)
+
+    def _solve_steady_circulation(self, state, geometry):
+        """(A_b + A_w E) Gamma_b = -n . V_kin with every wake strip at its trailing-edge Gamma."""
+        P, V_kin = self._kinematic_velocity(geometry, geometry, state.t)
+        n = np.concatenate([g.normal_area_G[0].reshape(-1, 3) for g in geometry])
+        A, B, col = [], [], []
+        for s, g, w, off in zip(self.params.surfaces, geometry, state.wakes, self._offsets[:-1]):
+            a, b, ring = kernels.ring_segments(g.ring_G)
+            wa, wb, wring = kernels.ring_segments(w.X_G)
+            te_panel = off + (s.M - 1) * s.N + wring % s.N
+            A += [a, wa]
+            B += [b, wb]
+            col += [ring + off, te_panel]
+        matrix = kernels.normal_influence_matrix(P, n, np.concatenate(A), np.concatenate(B),
+                                                 np.concatenate(col), self._offsets[-1],
+                                                 self.params.core_radius)
+        with _BLAS.limit(limits=1, user_api="blas"):
+            state.Gamma_b = np.linalg.solve(matrix, -np.sum(n * V_kin, axis=-1))
+        for w, G in zip(state.wakes, self._split(state.Gamma_b)):
+            w.Gamma_w[:] = G[-1]
+
+    def _outputs(self, state, geometry, inputs, velocities):
+        """Loads (Eqs. 7-9, 35-36) and coefficients from the solved state."""
+        p = self.params
+        P, _, V_kin, u_w = velocities
+        # q*: wake + streamwise bound segments + trailing-edge segment (Eq. 9)
+        parts = []
+        for g, G in zip(geometry, self._split(state.Gamma_b)):
+            span, chord = kernels.grid_segments(g.ring_G, G)
+            M1N = g.ring_G.shape[1] - 1
+            parts.append(chord)
+            parts.append(tuple(x[-M1N:] for x in span))
+        A, B, G = kernels.concat_segments(parts)
+        q_star = u_w + kernels.induced_velocity(P, A, B, G, p.core_radius)
+        C_Ga = quat_to_rotation(inputs.quat)
+        F_nodes = np.zeros((p.n_nodes, 3))
+        M_nodes = np.zeros((p.n_nodes, 3))
+        F_panels, coeffs = [], []
+        V_ref = p.u_inf_G - C_Ga @ inputs.v_a
+        speed = np.linalg.norm(V_ref)
+        e_D = V_ref / speed if speed > 0 else C_Ga[:, 0]
+        e_L = np.cross(e_D, C_Ga[:, 1])
+        e_L /= np.linalg.norm(e_L)
+        e_Y = np.cross(e_L, e_D)
+        for s, g, g_new, G, Gd, Vk, uw, qs in zip(p.surfaces, geometry, state.geometry,
+                                                  self._split(state.Gamma_b), self._split(state.Gamma_b_dot),
+                                                  self._split(V_kin), self._split(u_w), self._split(q_star)):
+            n, area = g.normal_area_G
+            tau_i, tau_j, db, dc, _ = panel_frames(g.X_G, g.ring_G)
+            F_G = panel_forces(p.rho, n, area, tau_i, tau_j, db, dc, G, Gd, Vk + uw, qs, Vk)
+            F_a = F_G @ C_Ga
+            x_a = panel_frames(g_new.X_a, g_new.ring_a)[4]
+            panel_loads_to_nodes(s.node_indices, x_a, F_a, inputs.R_a, F_nodes, M_nodes)
+            F_panels.append(F_G.reshape(-1, 3))
+            F_s = F_G.reshape(-1, 3).sum(axis=0)
+            M_s = C_Ga @ np.cross(x_a - p.ref_point_a, F_a).reshape(-1, 3).sum(axis=0)
+            S_ref = s.ref_area or panel_normals_and_areas(g_new.X_a)[1].sum()
+            c_ref = s.ref_chord or S_ref / np.linalg.norm(g_new.X_a[0, -1] - g_new.X_a[0, 0])
+            qS = 0.5 * p.rho * speed ** 2 * S_ref if speed > 0 else np.inf
+            coeffs.append((F_s @ e_L / qS, F_s @ e_D / qS, F_s @ e_Y / qS, M_s @ C_Ga[:, 1] / (qS * c_ref)))
+        F_total_a = F_nodes.sum(axis=0)
+        M_total_a = M_nodes.sum(axis=0) + np.cross(inputs.R_a, F_nodes).sum(axis=0)
+        CL, CDi, CY, CM = (np.array(c) for c in zip(*coeffs))
+        return UVLMOutputs(F_a=F_nodes, M_a=M_nodes, F_total_a=F_total_a, M_total_a=M_total_a,
+                           F_total_G=C_Ga @ F_total_a, M_total_G=C_Ga @ M_total_a,
+                           CL=CL, CDi=CDi, CY=CY, CM=CM, F_panel_G=np.concatenate(F_panels),
+                           Gamma_b=state.Gamma_b.copy(),
+                           Gamma_w_total=float(sum(w.active_Gamma.sum() for w in state.wakes)))
