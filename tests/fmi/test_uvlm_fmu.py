@@ -38,7 +38,7 @@ def library_inputs(params):
     """UVLMInputs equal to the FMU's start values overridden by START."""
     inputs = UVLMInputs.at_rest(params)
     inputs.delta[0] = START["delta_elevator"]
-    inputs.Psi[0, 1], inputs.R_dot_a[8, 2], inputs.omega_a[1] = START["Psi[1,2]"], 0.1, 0.01
+    inputs.Psi[0, 1], inputs.R_a_dot[8, 2], inputs.omega_a[1] = START["Psi[1,2]"], 0.1, 0.01
     return inputs
 
 

@@ -59,7 +59,7 @@ def linear_vs_nonlinear(lin, motion, nl_params=None, steps=40):
         err = resp = 0.0
         for k in range(steps):
             d = motion(eps, (k + 1) * lin.dt)
-            beam = {key: d[key] for key in ("R_dot_a", "Psi", "Psi_dot", "v_a", "omega_a") if key in d}
+            beam = {key: d[key] for key in ("R_a_dot", "Psi", "Psi_dot", "v_a", "omega_a") if key in d}
             inputs = UVLMInputs.at_rest(p, R_a=p.R0_a + d.get("R_a", 0.0), **beam)
             dy = nodal_loads(nl.step(k * lin.dt, lin.dt, inputs)) - y_ref
             x, y = lin.step(x, lin.input_from_beam(**d))
@@ -72,7 +72,7 @@ def plunge(eps, t, n_nodes=9):
     """Heave h = eps sin(omega t) [m] of all beam nodes (position and velocity)."""
     R, R_dot = np.zeros((n_nodes, 3)), np.zeros((n_nodes, 3))
     R[:, 2], R_dot[:, 2] = eps * np.sin(OMEGA * t), eps * OMEGA * np.cos(OMEGA * t)
-    return dict(R_a=R, R_dot_a=R_dot)
+    return dict(R_a=R, R_a_dot=R_dot)
 
 
 def pitch(eps, t, n_nodes=9):
@@ -119,7 +119,7 @@ def velocities_only(eps, t, n_nodes=9):
     R_dot, Psi_dot = np.zeros((n_nodes, 3)), np.zeros((n_nodes, 3))
     R_dot[:, 0], R_dot[:, 2] = 0.3 * eps, eps * np.cos(OMEGA * t)
     Psi_dot[:, 1] = eps * np.sin(OMEGA * t) * np.linspace(0.0, 1.0, n_nodes)
-    return dict(R_dot_a=R_dot, Psi_dot=Psi_dot)
+    return dict(R_a_dot=R_dot, Psi_dot=Psi_dot)
 
 
 def frame_velocities(eps, t):
@@ -210,7 +210,7 @@ def linear_harmonic_CL(k, h0, M=8, cycles=3):
     for step in range(1, cycles * n_period + 1):
         R, R_dot = np.zeros((n, 3)), np.zeros((n, 3))
         R[:, 2], R_dot[:, 2] = h0 * np.sin(omega * step * dt), h0 * omega * np.cos(omega * step * dt)
-        x, y = lin.step(x, lin.input_from_beam(R_a=R, R_dot_a=R_dot))
+        x, y = lin.step(x, lin.input_from_beam(R_a=R, R_a_dot=R_dot))
         CL.append(lift_coefficient(lin, y))
     t = dt * np.arange(1, cycles * n_period + 1)[-n_period:]
     return 2 * np.mean(np.array(CL[-n_period:]) * np.exp(-1j * omega * t)) * 1j

@@ -200,7 +200,7 @@ def harmonic_response(params, k, h0=0.0, theta0=0.0, cycles=3):
         Psi[:, 1] = theta0 * np.sin(omega * t)  # nose up = rotation about +y_a (x_a downstream)
         Psi_dot = np.zeros((N, 3))
         Psi_dot[:, 1] = theta0 * omega * np.cos(omega * t)
-        return UVLMInputs.at_rest(params, R_a=R, R_dot_a=R_dot, Psi=Psi, Psi_dot=Psi_dot)
+        return UVLMInputs.at_rest(params, R_a=R, R_a_dot=R_dot, Psi=Psi, Psi_dot=Psi_dot)
 
     out = run(params, cycles * n_period, dt, inputs_at)
     t = dt * np.arange(1, cycles * n_period + 1)[-n_period:]

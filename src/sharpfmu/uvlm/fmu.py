@@ -28,7 +28,7 @@ GUST_KINDS = {0: None, 1: "1-cos", 2: "sharp"}  # Integer parameter gust_kind ->
 NODAL_INPUTS = {
     "R_a": ("R_a", "m", "beam nodal position in a (beam FMU output R_a)"),
     "Psi": ("Psi", "rad", "beam nodal CRV, rotation of the node triad from its reference (beam FMU output Psi)"),
-    "R_a_dot": ("R_dot_a", "m/s", "time derivative of R_a"),
+    "R_a_dot": ("R_a_dot", "m/s", "time derivative of R_a"),
     "Psi_dot": ("Psi_dot", "rad/s", "time derivative of Psi"),
 }
 FRAME_INPUTS = {

@@ -152,7 +152,7 @@ def surface_geometry(surface, inputs, R0_a):
     Omega_B = (np.einsum("nij,nj->ni", crv_tangent(Psi), inputs.Psi_dot[nodes])
                + np.einsum("nji,j->ni", C_aB, inputs.omega_a))
     X_dot_a = (inputs.v_a + np.cross(inputs.omega_a, inputs.R_a[nodes])
-               + inputs.R_dot_a[nodes])[:, None, :] + np.einsum(
+               + inputs.R_a_dot[nodes])[:, None, :] + np.einsum(
         "nij,nmj->nmi", C_aB, np.cross(Omega_B[:, None, :], xi))
     C_Ga = quat_to_rotation(inputs.quat)
     X_a = X_a.transpose(1, 0, 2)

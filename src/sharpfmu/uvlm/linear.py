@@ -44,7 +44,7 @@ from sharpfmu.uvlm.params import UVLMInputs
 from sharpfmu.uvlm.solver import _BLAS, UVLM, _circulation_rate
 
 _H = 1e-30  # complex step
-NODAL_FIELDS = ("R_a", "Psi", "R_dot_a", "Psi_dot")  # beam-level inputs per node, in this order
+NODAL_FIELDS = ("R_a", "Psi", "R_a_dot", "Psi_dot")  # beam-level inputs per node, in this order
 
 
 # -- sparse Jacobians of the library functions -----------------------------------------------
@@ -212,7 +212,7 @@ def _nodal_map(surface, x_a, R_a, C_Ga, n_nodes):
 
 
 def _kinematic_jacobian(params, inputs):
-    """d[zeta_G; zeta_dot_G]/d[R_a, Psi, R_dot_a, Psi_dot, v_a, omega_a, delta] (Eqs. 33-34) by
+    """d[zeta_G; zeta_dot_G]/d[R_a, Psi, R_a_dot, Psi_dot, v_a, omega_a, delta] (Eqs. 33-34) by
     complex step through lattice.surface_geometry."""
     n = params.n_nodes
     sizes = [3 * n] * 4 + [3, 3, params.n_controls]
@@ -416,15 +416,15 @@ class LinearUVLM:
         return sp.bmat(E, format="csr"), sp.bmat(F, format="csr"), G
 
     # -- beam-level inputs ---------------------------------------------------------------
-    def input_from_beam(self, R_a=None, Psi=None, R_dot_a=None, Psi_dot=None, v_a=None, omega_a=None,
+    def input_from_beam(self, R_a=None, Psi=None, R_a_dot=None, Psi_dot=None, v_a=None, omega_a=None,
                         delta=None, u_g_G=None):
-        """u = T_beam [R_a, Psi, R_dot_a, Psi_dot, v_a, omega_a, delta, u_g_G] from perturbations
+        """u = T_beam [R_a, Psi, R_a_dot, Psi_dot, v_a, omega_a, delta, u_g_G] from perturbations
         (None = 0): nodal (n_nodes, 3) in a [m, rad, m/s, rad/s], v_a, omega_a (3,) in a, delta
         (n_controls,) [rad], u_g_G (n_panels, 3) [m/s, G] at the collocation points."""
         n, k = self.params.n_nodes, self.params.n_controls
-        shapes = dict(R_a=(n, 3), Psi=(n, 3), R_dot_a=(n, 3), Psi_dot=(n, 3), v_a=(3,), omega_a=(3,),
+        shapes = dict(R_a=(n, 3), Psi=(n, 3), R_a_dot=(n, 3), Psi_dot=(n, 3), v_a=(3,), omega_a=(3,),
                       delta=(k,), u_g_G=(self.n_b, 3))
-        given = dict(R_a=R_a, Psi=Psi, R_dot_a=R_dot_a, Psi_dot=Psi_dot, v_a=v_a, omega_a=omega_a, delta=delta,
+        given = dict(R_a=R_a, Psi=Psi, R_a_dot=R_a_dot, Psi_dot=Psi_dot, v_a=v_a, omega_a=omega_a, delta=delta,
                      u_g_G=u_g_G)
         parts = [np.zeros(int(np.prod(s))) if given[name] is None else finite_array(name, given[name], s).ravel()
                  for name, s in shapes.items()]
@@ -442,9 +442,9 @@ class LinearUVLM:
         with ``dt`` scaled by V_inf_0 / V_inf, about the same (rigid, at rest) lattice and angle of
         attack: the wake rows keep their length, so A_b, A_w, the wake shift and the kinematics do
         not change, and every velocity, circulation and load of the reference scales with V
-        (loads with rho V^2). Exact for a reference lattice at rest (no R_dot_a, v_a, omega_a):
+        (loads with rho V^2). Exact for a reference lattice at rest (no R_a_dot, v_a, omega_a):
         ValueError otherwise. The nonlinear ``reference_model`` is not carried over."""
-        moving = [k for k in ("R_dot_a", "Psi_dot", "v_a", "omega_a") if np.any(getattr(self.inputs_ref, k))]
+        moving = [k for k in ("R_a_dot", "Psi_dot", "v_a", "omega_a") if np.any(getattr(self.inputs_ref, k))]
         if moving:
             raise ValueError(f"at_flight: the reference lattice moves ({', '.join(moving)}); build a new model")
         if not (np.isfinite(V_inf) and V_inf > 0):

@@ -137,7 +137,7 @@ class UVLMInputs:
     """Inputs at the end of a step.
 
     R_a, Psi       : (n_nodes, 3) beam node positions [m] and CRVs (a -> B)
-    R_dot_a, Psi_dot : (n_nodes, 3) their time derivatives [m/s, 1/s]
+    R_a_dot, Psi_dot : (n_nodes, 3) their time derivatives [m/s, 1/s]
     v_a, omega_a   : (3,) body-frame origin velocity [m/s] and angular velocity [rad/s], in a
     quat           : (4,) a-frame orientation in G (scalar first, C^{Ga} of Eq. 29)
     p_G            : (3,) m  a-frame origin in G
@@ -145,7 +145,7 @@ class UVLMInputs:
     """
     R_a: np.ndarray
     Psi: np.ndarray
-    R_dot_a: np.ndarray
+    R_a_dot: np.ndarray
     Psi_dot: np.ndarray
     v_a: np.ndarray
     omega_a: np.ndarray
@@ -157,7 +157,7 @@ class UVLMInputs:
     def at_rest(cls, params, **overrides):
         """Undeformed, non-moving structure at the origin; fields overridable by keyword."""
         n = params.n_nodes
-        values = dict(R_a=params.R0_a.copy(), Psi=np.zeros((n, 3)), R_dot_a=np.zeros((n, 3)),
+        values = dict(R_a=params.R0_a.copy(), Psi=np.zeros((n, 3)), R_a_dot=np.zeros((n, 3)),
                       Psi_dot=np.zeros((n, 3)), v_a=np.zeros(3), omega_a=np.zeros(3),
                       quat=np.array([1.0, 0, 0, 0]), p_G=np.zeros(3), delta=np.zeros(params.n_controls))
         values.update(overrides)
@@ -166,7 +166,7 @@ class UVLMInputs:
     def validated(self, params):
         """Copy with float arrays of the right shapes, or ValueError naming the bad input."""
         n = params.n_nodes
-        shapes = dict(R_a=(n, 3), Psi=(n, 3), R_dot_a=(n, 3), Psi_dot=(n, 3), v_a=(3,),
+        shapes = dict(R_a=(n, 3), Psi=(n, 3), R_a_dot=(n, 3), Psi_dot=(n, 3), v_a=(3,),
                       omega_a=(3,), quat=(4,), p_G=(3,), delta=(params.n_controls,))
         out = UVLMInputs(**{k: finite_array(k, getattr(self, k), s) for k, s in shapes.items()})
         norm = np.linalg.norm(out.quat)

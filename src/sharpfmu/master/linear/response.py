@@ -69,7 +69,7 @@ class OutputMap:
         self.system, self.free = system, beam.system.free_flight
         ref = aero.inputs_ref
         self.C_Ga = quat_to_rotation(ref.quat)
-        self.reference = {"R_a": ref.R_a, "Psi": ref.Psi, "R_a_dot": ref.R_dot_a, "Psi_dot": ref.Psi_dot,
+        self.reference = {"R_a": ref.R_a, "Psi": ref.Psi, "R_a_dot": ref.R_a_dot, "Psi_dot": ref.Psi_dot,
                           "F_a": aero.reference.F_a, "M_a": aero.reference.M_a, "delta": ref.delta}
         if self.free:
             self.reference.update(v_a=ref.v_a, omega_a=ref.omega_a, theta_a=np.zeros(3),

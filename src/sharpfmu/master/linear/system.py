@@ -33,7 +33,7 @@ from sharpfmu.common.validation import finite_array
 
 def beam_to_lattice_fields(beam):
     """Matrix (12 n + 6, n_S) from the beam state x_S to the beam-level UVLM inputs
-    ``[R_a, Psi, R_dot_a, Psi_dot (n x 3 each), v_a, omega_a]`` (zero rows for a clamped beam)."""
+    ``[R_a, Psi, R_a_dot, Psi_dot (n x 3 each), v_a, omega_a]`` (zero rows for a clamped beam)."""
     n = beam.system.model.n_nodes
     cols = []
     for e in np.eye(beam.n_states):
