@@ -3,6 +3,7 @@
 An FMU runs inside someone else's FMI host interpreter: a top-level ``master`` or ``fmus``
 package there would shadow (or be shadowed by) the host's own modules.
 """
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -12,8 +13,13 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_wheel_holds_only_the_sharpfmu_package(tmp_path):
-    """The built wheel's top-level entries are the package and its metadata, nothing else."""
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", str(ROOT), "-w", str(tmp_path)],
+    """The built wheel's top-level entries are the package and its metadata, nothing else
+    (built from a copy of the project files, so that the build leaves nothing in the clone)."""
+    project = tmp_path / "project"
+    shutil.copytree(ROOT / "src", project / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(ROOT / name, project / name)
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", str(project), "-w", str(tmp_path)],
                    check=True, capture_output=True, text=True, cwd=tmp_path)
     wheel, = tmp_path.glob("sharpfmu-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
