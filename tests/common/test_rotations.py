@@ -107,3 +107,25 @@ def test_complex_step_through_zero(Psi):
     v = np.array([0.2, 0.5, -1.0])
     J = np.stack([np.imag(rot.crv_to_rotation(Psi + 1e-30j * e) @ v) / 1e-30 for e in np.eye(3)], axis=1)
     np.testing.assert_allclose(J, -rot.skew(v), atol=1e-7)
+
+
+def test_section_velocities_are_inertial_velocities():
+    """Eq. (14) by central differences of the inertial motion: with C^{Ga}(t) = C(t omega_a)
+    (body rate omega_a at t = 0), p_G = t v_a, R_a + t R_a_dot and Psi + t Psi_dot, the point
+    X_G = p_G + C^{Ga} R_a moves at C^{Ga} V_a = C^{Ga} C^{aB} V_B, and
+    Omega_B~ = C^{BG} dC^{GB}/dt with C^{GB} = C^{Ga} C^{aB}; several nodes, broadcast frame rates."""
+    h = 1e-6
+    Psi = _vectors()
+    R_a, R_a_dot, Psi_dot = RNG.normal(size=(3,) + Psi.shape)
+    v_a, omega_a = RNG.normal(size=(2, 3))
+    C_aB, V_a, V_B, Omega_B = rot.section_velocities(Psi, R_a, R_a_dot, Psi_dot, v_a, omega_a)
+
+    def motion(t):
+        C_Ga = rot.crv_to_rotation(t * omega_a)
+        return t * v_a + (R_a + t * R_a_dot) @ C_Ga.T, C_Ga @ rot.crv_to_rotation(Psi + t * Psi_dot)
+
+    (X1, C1), (X0, C0) = motion(h), motion(-h)
+    np.testing.assert_allclose(V_a, (X1 - X0) / (2 * h), atol=1e-8)
+    np.testing.assert_allclose(V_B, np.einsum("nji,nj->ni", C_aB, V_a), atol=1e-14)
+    W = np.einsum("nji,njk->nik", rot.crv_to_rotation(Psi), (C1 - C0) / (2 * h))
+    np.testing.assert_allclose(Omega_B, np.stack([W[:, 2, 1], W[:, 0, 2], W[:, 1, 0]], axis=1), atol=1e-8)

@@ -1,7 +1,8 @@
 """Integral quantities of a beam state: total momenta (Eq. 26), kinetic and strain energy."""
 import numpy as np
 
-from sharpfmu.common.rotations import crv_equivalent_near, crv_tangent, crv_to_rotation, quat_to_rotation
+from sharpfmu.common.rotations import (crv_equivalent_near, crv_tangent, crv_to_rotation, quat_to_rotation,
+                                       section_velocities)
 
 
 def _mv(A, x):
@@ -11,18 +12,6 @@ def _mv(A, x):
 def unwrap_element_crv(Psi):
     """Element CRVs (p, e, nn, 3) made continuous across |Psi| = pi (as the kernels do)."""
     return np.concatenate([Psi[..., :1, :], crv_equivalent_near(Psi[..., 1:, :], Psi[..., :1, :])], axis=-2)
-
-
-def section_velocities(Psi, R, Rd, Psid, v_a, omega_a):
-    """Inertial velocities of Eq. (14) in the node triad: ``(C_aB, T, V_B, Omega_B)``; the
-    frame velocities (p, 3) broadcast over the points (p, ..., 3)."""
-    shape = v_a.shape[:1] + (1,) * (R.ndim - 2) + (3,)
-    v, w = v_a.reshape(shape), omega_a.reshape(shape)
-    C_aB = crv_to_rotation(Psi)
-    T = crv_tangent(Psi)
-    V = np.einsum("...ji,...j->...i", C_aB, Rd + np.cross(w, R) + v)
-    Omega = _mv(T, Psid) + np.einsum("...ji,...j->...i", C_aB, w)
-    return C_aB, T, V, Omega
 
 
 def element_strains(stiff, q):
@@ -36,7 +25,7 @@ def element_strains(stiff, q):
 
 
 def _points(system, state):
-    """Velocities and 6x6 mass at every inertia point and lumped mass, with weights."""
+    """Velocities (Eq. 14) and 6x6 mass at every inertia point and lumped mass, with weights."""
     s, conn = system, system.model.connectivity
     q, qd = state.q[None, conn], state.qd[None, conn]
     R, Psi = q[..., :3], unwrap_element_crv(q[..., 3:])
@@ -47,10 +36,8 @@ def _points(system, state):
     Psi_pts = np.concatenate([interp(Psi), state.q[:, 3:]])
     Rd = np.concatenate([interp(qd[..., :3]), state.qd[:, :3]])
     Psid = np.concatenate([interp(qd[..., 3:]), state.qd[:, 3:]])
-    f = state.frame
-    C_aB, _, V, Omega = section_velocities(Psi_pts[None], R_pts[None], Rd[None], Psid[None],
-                                           f.v_a[None], f.omega_a[None])
-    return w, M, R_pts, C_aB[0], V[0], Omega[0]
+    C_aB, _, V_B, Omega_B = section_velocities(Psi_pts, R_pts, Rd, Psid, state.frame.v_a, state.frame.omega_a)
+    return w, M, R_pts, C_aB, V_B, Omega_B
 
 
 def momenta_a(system, state):

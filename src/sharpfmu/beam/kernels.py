@@ -7,8 +7,8 @@ Residual convention ``r = Q_inertia + Q_gyr + Q_stif - Q_ext`` (Eq. 31), per nod
 * internal forces from the strains of Eqs. (10)-(12) and Eq. (18), with the variations
   ``d(C^{Ba} R') = C^{Ba} dR' + (C^{Ba} R')~ T dPsi`` and ``d(T Psi') = T dPsi' + A dPsi``;
 * section inertia ``(d/dt + Omega~) P_B`` and ``(d/dt + Omega~) H_B + V~ P_B`` with the
-  momenta of Eq. (19) and the velocities of Eq. (14), weighted by ``dR`` and by the
-  virtual rotation ``dPhi_B = T dPsi`` (Eq. 25);
+  momenta of Eq. (19) and the velocities of Eq. (14) (``crv_kernels.section_velocities``),
+  weighted by ``dR`` and by the virtual rotation ``dPhi_B = T dPsi`` (Eq. 25);
 * rigid-body rows ``(d/dt + omega~) P_a - F_a`` and ``(d/dt + omega~) H_a + v~ P_a - M_a``
   (Eq. 27 with the momenta of Eq. 26 about the origin of a; ``v~ P_a`` because that
   origin moves).
@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 
 from sharpfmu.common.crv_kernels import (add, axpy, coefficients, cross, dtan, dtan_t, equivalent_near, rot, rot_t,
-                                     scale, sub, tan, tan_t)
+                                         scale, section_velocities, sub, tan, tan_t)
 
 _H = 1e-30
 
@@ -61,10 +61,7 @@ def section_dynamics(Psi, R, Rd, Rdd, Psid, Psidd, MB, rb, g_a):
     """
     v, w, vd, wd = _row(rb, 0, 0), _row(rb, 0, 3), _row(rb, 0, 6), _row(rb, 0, 9)
     co = coefficients(Psi)
-    omega_rel = tan(co, Psi, Psid)
-    V = rot_t(co, Psi, add(add(Rd, cross(w, R)), v))
-    w_B = rot_t(co, Psi, w)
-    Omega = add(omega_rel, w_B)
+    V, Omega, omega_rel, w_B = section_velocities(co, Psi, R, Rd, Psid, v, w)
     V_dot = sub(rot_t(co, Psi, add(add(add(Rdd, cross(wd, R)), cross(w, Rd)), vd)), cross(omega_rel, V))
     Omega_dot = add(add(dtan(co, Psi, Psid, Psid), tan(co, Psi, Psidd)),
                     sub(rot_t(co, Psi, wd), cross(omega_rel, w_B)))

@@ -6,7 +6,8 @@ as matrices, using ``Psi~Psi~ = Psi Psi^T - phi^2 I``:
 * ``C^{aB} x = (1 - c2 phi^2) x + s1 Psi~x + c2 Psi (Psi.x)`` (Rodrigues), ``C^{Ba} x``
   with ``-s1``;
 * ``T x = (1 - s3 phi^2) x - c2 Psi~x + s3 Psi (Psi.x)`` (Eq. 13), ``T^T x`` with ``+c2``;
-* ``A(Psi, v) y = d(T v)/dPsi y`` and ``A^T y`` (see ``rotations.crv_tangent_derivative``).
+* ``A(Psi, v) y = d(T v)/dPsi y`` and ``A^T y`` (see ``rotations.crv_tangent_derivative``);
+* the section velocities of Eq. (14) (``rotations.section_velocities``).
 
 with ``s1 = sin/phi``, ``c2 = (1-cos)/phi^2``, ``s3 = (phi-sin)/phi^3``. Arithmetic is
 complex128 so that the beam's tangents can be complex-step derivatives. Tested against
@@ -131,6 +132,17 @@ def dtan_t(co, psi, v, y):
     out = axpy(da * dot(pv, y) + db * dot(ppv, y) - 2 * s3 * dot(v, y), psi, out)
     out = axpy(s3 * dot(psi, v), y, out)
     return axpy(s3 * dot(psi, y), v, out)
+
+
+@njit(**_J)
+def section_velocities(co, psi, R_a, R_a_dot, psi_dot, v_a, omega_a):
+    """Eq. (14) at one point, the allocation-free twin of ``rotations.section_velocities``:
+    ``(V_B, Omega_B, T Psi_dot, C^{Ba} omega_a)`` (the last two, the parts of Omega_B, for
+    its time derivative) with ``co = coefficients(Psi)``."""
+    omega_rel = tan(co, psi, psi_dot)
+    V_B = rot_t(co, psi, add(add(R_a_dot, cross(omega_a, R_a)), v_a))
+    omega_B = rot_t(co, psi, omega_a)
+    return V_B, add(omega_rel, omega_B), omega_rel, omega_B
 
 
 @njit(cache=True)

@@ -5,9 +5,9 @@ Conventions
 * ``Psi`` is a Cartesian rotation vector (CRV). ``crv_to_rotation(Psi)`` returns the
   matrix ``C^{aB} = exp(skew(Psi))`` whose columns are the B axes in a components; the
   paper's ``C^{Ba}`` is its transpose.
-* ``T(Psi)`` is the tangent operator of Eq. (13): the angular velocity of B in B
-  components is ``T(Psi) @ Psi_dot`` (Eq. 14) and the curvature is ``T(Psi) @ Psi'``
-  (Eq. 12).
+* ``T(Psi)`` is the tangent operator of Eq. (13): the angular velocity of B relative to a,
+  in B components, is ``T(Psi) @ Psi_dot`` (Eq. 14, ``section_velocities``) and the
+  curvature is ``T(Psi) @ Psi'`` (Eq. 12).
 * Quaternions are scalar-first, ``quat = (zeta_0, zeta_v)``, and ``quat_to_rotation``
   is ``C^{Ga}`` of Eq. (29).
 
@@ -107,6 +107,21 @@ def crv_tangent_derivative(Psi, v):
             + da[..., None, None] * outer(Pv, Psi)
             + b[..., None, None] * (psi_dot_v[..., None, None] * eye + outer(Psi, v) - 2 * outer(v, Psi))
             + db[..., None, None] * outer(PPv, Psi))
+
+
+def section_velocities(Psi, R_a, R_a_dot, Psi_dot, v_a, omega_a):
+    """Inertial velocities of the reference line, Eq. (14): ``(C_aB, V_a, V_B, Omega_B)``.
+
+    ``V_a = R_a_dot + omega_a~ R_a + v_a`` (the velocity in a, also the first terms of
+    Eq. 34), ``V_B = C^{Ba} V_a``, ``Omega_B = T(Psi) Psi_dot + C^{Ba} omega_a``; inputs
+    (..., 3) broadcasting (v_a, omega_a e.g. (3,) against nodal (n, 3)), real or complex.
+    ``crv_kernels.section_velocities`` is the numba twin.
+    """
+    C_aB = crv_to_rotation(Psi)
+    V_a = R_a_dot + np.cross(omega_a, R_a) + v_a
+    V_B = np.einsum("...ji,...j->...i", C_aB, V_a)
+    Omega_B = np.einsum("...ij,...j->...i", crv_tangent(Psi), Psi_dot) + np.einsum("...ji,...j->...i", C_aB, omega_a)
+    return C_aB, V_a, V_B, Omega_B
 
 
 def rotation_to_crv(C):

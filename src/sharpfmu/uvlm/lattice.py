@@ -15,7 +15,7 @@ from functools import cached_property
 
 import numpy as np
 
-from sharpfmu.common.rotations import crv_tangent, crv_to_rotation, quat_to_rotation
+from sharpfmu.common.rotations import crv_to_rotation, quat_to_rotation, section_velocities
 from sharpfmu.uvlm.params import Surface
 
 
@@ -141,19 +141,14 @@ def panel_normals_and_areas(X):
 
 
 def surface_geometry(surface, inputs, R0_a):
-    """SurfaceGeometry from validated UVLMInputs (Eqs. 33-34; Omega_B from Eq. 14); R0_a reference nodes."""
+    """SurfaceGeometry from validated UVLMInputs (Eqs. 33-34 with the velocities of Eq. 14); R0_a reference nodes."""
     nodes = surface.node_indices
     delta = inputs.delta[surface.control_index] if surface.control_index >= 0 else 0.0
     xi = deflected_xi(surface, delta, R0_a)
-    Psi = inputs.Psi[nodes]
-    C_aB = crv_to_rotation(Psi)
-    Cxi = np.einsum("nij,nmj->nmi", C_aB, xi)
-    X_a = inputs.R_a[nodes][:, None, :] + Cxi
-    Omega_B = (np.einsum("nij,nj->ni", crv_tangent(Psi), inputs.Psi_dot[nodes])
-               + np.einsum("nji,j->ni", C_aB, inputs.omega_a))
-    X_dot_a = (inputs.v_a + np.cross(inputs.omega_a, inputs.R_a[nodes])
-               + inputs.R_a_dot[nodes])[:, None, :] + np.einsum(
-        "nij,nmj->nmi", C_aB, np.cross(Omega_B[:, None, :], xi))
+    C_aB, V_a, _, Omega_B = section_velocities(inputs.Psi[nodes], inputs.R_a[nodes], inputs.R_a_dot[nodes],
+                                               inputs.Psi_dot[nodes], inputs.v_a, inputs.omega_a)
+    X_a = inputs.R_a[nodes][:, None, :] + np.einsum("nij,nmj->nmi", C_aB, xi)
+    X_dot_a = V_a[:, None, :] + np.einsum("nij,nmj->nmi", C_aB, np.cross(Omega_B[:, None, :], xi))
     C_Ga = quat_to_rotation(inputs.quat)
     X_a = X_a.transpose(1, 0, 2)
     X_G = inputs.p_G + X_a @ C_Ga.T
