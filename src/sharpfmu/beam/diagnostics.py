@@ -1,12 +1,8 @@
 """Integral quantities of a beam state: total momenta (Eq. 26), kinetic and strain energy."""
 import numpy as np
 
-from sharpfmu.common.rotations import (crv_equivalent_near, crv_tangent, crv_to_rotation, quat_to_rotation,
-                                       section_velocities)
-
-
-def _mv(A, x):
-    return np.einsum("...ij,...j->...i", A, x)
+from sharpfmu.beam.element import strains_B
+from sharpfmu.common.rotations import crv_equivalent_near, quat_to_rotation, section_velocities
 
 
 def unwrap_element_crv(Psi):
@@ -15,13 +11,12 @@ def unwrap_element_crv(Psi):
 
 
 def element_strains(stiff, q):
-    """Strains ``[gamma; kappa]`` of Eqs. (10)-(12) at the reduced points, (p, e, g, 6)."""
+    """Strains ``[gamma; kappa]`` (Eqs. 10-12, ``element.strains_B``) at the reduced points, (p, e, g, 6)."""
     R, Psi = q[..., :3], unwrap_element_crv(q[..., 3:])
     Psi_g = np.einsum("gn,penk->pegk", stiff.N, Psi)
     Psi_p = np.einsum("egn,penk->pegk", stiff.dN_ds, Psi)
     R_p = np.einsum("egn,penk->pegk", stiff.dN_ds, R)
-    CR_p = np.einsum("...ji,...j->...i", crv_to_rotation(Psi_g), R_p)
-    return np.concatenate([CR_p - stiff.R0p_a, _mv(crv_tangent(Psi_g), Psi_p)], axis=-1)
+    return np.concatenate(strains_B(Psi_g, Psi_p, R_p, stiff.R0p_a), axis=-1)
 
 
 def _points(system, state):

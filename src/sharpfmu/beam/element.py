@@ -1,5 +1,6 @@
-"""Finite elements of the beam: Lagrange shape functions (Eq. 30) and, at the Gauss
-points of every element, the reference geometry (arc length, tangent, section frame).
+"""Finite elements of the beam: Lagrange shape functions (Eq. 30), at the Gauss points of
+every element the reference geometry (arc length, tangent, section frame), and the
+strains of Eqs. (10)-(12).
 
 The element residuals themselves are numba kernels in ``kernels.py``.
 """
@@ -7,6 +8,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sharpfmu.common.rotations import crv_tangent, crv_to_rotation
+
+
+def strains_B(Psi, Psi_p, Rp_a, R0p_a):
+    """Force and moment strains ``(gamma, kappa)`` of Eqs. (10)-(12) in the node triad B,
+    (..., 3) each, from Psi, its arc-length derivative Psi', R_a' and the reference tangent
+    R0_a': ``gamma = C^{Ba} R_a' - R0_a'``, ``kappa = T(Psi) Psi'`` (the reference state
+    has Psi = 0, so C^{Ba}(s, 0) = I and K_B(s, 0) = 0). ``kernels.strains_B`` is the numba twin.
+    """
+    gamma = np.einsum("...ji,...j->...i", crv_to_rotation(Psi), Rp_a) - R0p_a
+    return gamma, np.einsum("...ij,...j->...i", crv_tangent(Psi), Psi_p)
 
 
 def _lagrange(nn, xi):

@@ -4,8 +4,9 @@ Residual convention ``r = Q_inertia + Q_gyr + Q_stif - Q_ext`` (Eq. 31), per nod
 ``[r_R (3, in a), r_Psi (3, conjugate to the CRV)]`` and rigid-body rows
 ``[r_v, r_omega]`` (3 + 3, in a) of frame a:
 
-* internal forces from the strains of Eqs. (10)-(12) and Eq. (18), with the variations
-  ``d(C^{Ba} R') = C^{Ba} dR' + (C^{Ba} R')~ T dPsi`` and ``d(T Psi') = T dPsi' + A dPsi``;
+* internal forces from the strains of Eqs. (10)-(12) (``strains_B``) and Eq. (18), with
+  the variations ``d(C^{Ba} R') = C^{Ba} dR' + (C^{Ba} R')~ T dPsi`` and
+  ``d(T Psi') = T dPsi' + A dPsi``;
 * section inertia ``(d/dt + Omega~) P_B`` and ``(d/dt + Omega~) H_B + V~ P_B`` with the
   momenta of Eq. (19) and the velocities of Eq. (14) (``crv_kernels.section_velocities``),
   weighted by ``dR`` and by the virtual rotation ``dPhi_B = T dPsi`` (Eq. 25);
@@ -51,6 +52,15 @@ def _acc(r, k, x):
     r[k + 2] += x[2]
 
 
+@njit(cache=True, inline="always")
+def strains_B(co, Psi, Psi_p, Rp_a, R0p_a):
+    """Eqs. (10)-(12) at one point, the allocation-free twin of ``element.strains_B``:
+    ``(C^{Ba} R_a', gamma, kappa)`` (C^{Ba} R_a' for the variation of gamma) from
+    ``co = coefficients(Psi)``."""
+    CRp = rot_t(co, Psi, Rp_a)
+    return CRp, sub(CRp, R0p_a), tan(co, Psi, Psi_p)
+
+
 @njit(cache=True)
 def section_dynamics(Psi, R, Rd, Rdd, Psid, Psidd, MB, rb, g_a):
     """Inertia minus gravity per unit length (or per point mass) in the node triad B.
@@ -90,8 +100,8 @@ def _element(Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a, r, Psi_wor
             Pp = axpy(dNs[g, j], _row(Psi_work, j, 0), Pp)
             Rp = axpy(dNs[g, j], _row(q, j, 0), Rp)
         co = coefficients(Pg)
-        CRp = rot_t(co, Pg, Rp)
-        F, M = _mv6(SB[g], sub(CRp, _row(R0p, g, 0)), tan(co, Pg, Pp))
+        CRp, gamma, kappa = strains_B(co, Pg, Pp, Rp, _row(R0p, g, 0))
+        F, M = _mv6(SB[g], gamma, kappa)
         f_R = scale(wJs[g], rot(co, Pg, F))
         f_N = scale(wJs[g], add(tan_t(co, Pg, cross(F, CRp)), dtan_t(co, Pg, Pp, M)))
         f_dN = scale(wJs[g], tan_t(co, Pg, M))
