@@ -1,7 +1,18 @@
-"""Applied loads on the beam (Eqs. 21-24): nodal dead/follower loads and gravity."""
+"""Applied loads on the beam (Eqs. 21-24): nodal dead/follower loads, gravity and engines.
+
+``BeamLoads`` is the load state of one instant that the solvers take. A case's loads are
+``NodalLoad``s scaled by load histories (sharpfmu.beam.histories), ``Gravity`` and ``Engine``s
+(follower thrust); ``assemble_loads`` and ``engine_loads`` turn them into BeamLoads arrays.
+Bad values raise ValueError naming the field.
+"""
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+
+from sharpfmu.common.validation import finite_array
+
+# load frame -> BeamLoads field: dead in a, dead in G, follower in B (the node triad)
+LOAD_FRAMES = {"a": "dead_a", "G": "dead_G", "B": "follower_B"}
 
 
 def _zeros6():
@@ -54,3 +65,90 @@ class BeamLoads:
         """The (n_nodes, 6) array ``name``, zeros when not given."""
         arr = getattr(self, name)
         return arr if arr.shape[0] else np.zeros((n_nodes, 6))
+
+
+def _node(node):
+    if isinstance(node, bool) or not isinstance(node, (int, np.integer)) or node < 0:
+        raise ValueError(f"node: expected a node index >= 0, got {node!r}")
+    return int(node)
+
+
+@dataclass(frozen=True)
+class NodalLoad:
+    """Force [N] and moment [N m] (``values`` = (Fx, Fy, Fz, Mx, My, Mz)) at ``node`` in
+    ``frame`` ("a": dead in a, "G": dead in G, "B": follower in the node triad), scaled in
+    time by the history named ``history``."""
+    node: int
+    frame: str
+    values: np.ndarray
+    history: str = "constant"
+
+    def __post_init__(self):
+        object.__setattr__(self, "node", _node(self.node))
+        if self.frame not in LOAD_FRAMES:
+            raise ValueError(f"frame: must be one of {', '.join(map(repr, LOAD_FRAMES))}, got {self.frame!r}")
+        object.__setattr__(self, "values", finite_array("values", self.values, (6,)))
+        if not isinstance(self.history, str):
+            raise ValueError(f"history: expected a history name, got {self.history!r}")
+
+
+@dataclass(frozen=True)
+class Gravity:
+    """Gravitational acceleration ``g_G`` [m/s^2] in G, applied when ``enabled``."""
+    enabled: bool = False
+    g_G: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, -9.80665]))
+
+    def __post_init__(self):
+        if not isinstance(self.enabled, (bool, np.bool_)):
+            raise ValueError(f"enabled: expected true or false, got {self.enabled!r}")
+        object.__setattr__(self, "enabled", bool(self.enabled))
+        object.__setattr__(self, "g_G", finite_array("g_G", self.g_G, (3,)))
+
+
+@dataclass(frozen=True)
+class Engine:
+    """A propeller rigidly linked to ``node``: thrust T [N] along the unit vector ``direction``
+    at ``offset`` [m] from the node, both in the node triad (a axes in the reference
+    configuration), i.e. a follower force ``T d`` and moment ``offset x T d`` at the node (the
+    HALE's propellers, Sec. V.C); ``thrust``: the nominal (trim) value."""
+    name: str
+    node: int
+    direction: np.ndarray
+    offset: np.ndarray
+    thrust: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "node", _node(self.node))
+        d = finite_array("direction", self.direction, (3,))
+        if abs(np.linalg.norm(d) - 1.0) > 1e-12:
+            raise ValueError(f"direction: must be a unit vector, got {d.tolist()}")
+        object.__setattr__(self, "direction", d)
+        object.__setattr__(self, "offset", finite_array("offset", self.offset, (3,)))
+        if not np.isfinite(self.thrust):
+            raise ValueError(f"thrust: must be finite, got {self.thrust}")
+
+    def follower_load(self, thrust):
+        """Force and moment (6,) in the node triad for a thrust [N]."""
+        F = thrust * self.direction
+        return np.concatenate([F, np.cross(self.offset, F)])
+
+
+def assemble_loads(loads, gravity, histories, n_nodes, t=None):
+    """BeamLoads at time ``t`` [s] of NodalLoads ``loads`` (each times the factor of its history in
+    ``histories`` {name: history}; ``t=None``: full loads) and Gravity ``gravity`` (if enabled)."""
+    arrays = {name: np.zeros((n_nodes, 6)) for name in LOAD_FRAMES.values()}
+    for load in loads:
+        scale = 1.0 if t is None else float(histories[load.history].factor(t))
+        arrays[LOAD_FRAMES[load.frame]][load.node] += scale * load.values
+    g = gravity.g_G if gravity.enabled else np.zeros(3)
+    return BeamLoads(gravity_G=g, **arrays)
+
+
+def engine_loads(engines, thrust, n_nodes):
+    """Follower force/moment (n_nodes, 6) of ``engines`` for ``thrust`` [N] per engine."""
+    if len(thrust) != len(engines):
+        raise ValueError(f"thrust: {len(thrust)} values for {len(engines)} engines")
+    out = np.zeros((n_nodes, 6))
+    for engine, T in zip(engines, thrust):
+        out[engine.node] += engine.follower_load(T)
+    return out

@@ -6,13 +6,14 @@ from pathlib import Path
 
 import numpy as np
 
+from sharpfmu.beam.loads import Gravity, assemble_loads, engine_loads
 from sharpfmu.beam.model import BeamModel
 from sharpfmu.master.case.aero import Aero, parse_aero
 from sharpfmu.master.case.boundary import Boundary, parse_boundary
 from sharpfmu.master.case.engines import parse_engine
 from sharpfmu.master.case.flight import SECTIONS as FLIGHT_SECTIONS, Flight, parse_flight
 from sharpfmu.master.case.histories import parse_histories
-from sharpfmu.master.case.loads import Gravity, assemble_loads, parse_gravity, parse_load
+from sharpfmu.master.case.loads import parse_gravity, parse_load
 from sharpfmu.master.case.masses import parse_lumped_mass
 from sharpfmu.master.case.reader import CaseError, Table
 from sharpfmu.master.case.sections import parse_section
@@ -33,7 +34,7 @@ class Case:
     ``structure``: numbered nodes/elements and node names; ``lumped_masses``: LumpedMass
     tuple; ``engines``: Engine tuple (follower thrust forces);
     ``boundary``: clamped nodes or free-flight reference node; ``loads``: NodalLoad
-    tuple; ``histories``: {name: history with ``factor(t)``}; ``gravity``; ``study``;
+    tuple (sharpfmu.beam.loads); ``histories``: {name: history with ``factor(t)``}; ``gravity``; ``study``;
     ``surfaces``: sharpfmu.uvlm Surface tuple, ``controls``: their control names (input order),
     ``aero``: flight condition and UVLM settings (None without surfaces).
     """
@@ -103,11 +104,13 @@ class Case:
     def beam_model(self, sigma=None):
         """The BeamModel with the flexibility parameter ``sigma`` applied (BeamModel.scaled;
         default: structure.stiffness_scale)."""
+        return self._unscaled_model().scaled(self.structure.stiffness_scale if sigma is None else sigma)
+
+    def _unscaled_model(self):
         s = self.structure
-        model = BeamModel(R0_a=s.R0_a, connectivity=s.connectivity, y_ref_a=s.y_ref_a, S=s.S, M_cs=s.M_cs,
-                          lumped=self.lumped_masses, clamped=self.boundary.nodes, name=self.name,
-                          sigma_scaled=s.sigma_scaled)
-        return model.scaled(s.stiffness_scale if sigma is None else sigma)
+        return BeamModel(R0_a=s.R0_a, connectivity=s.connectivity, y_ref_a=s.y_ref_a, S=s.S, M_cs=s.M_cs,
+                         lumped=self.lumped_masses, clamped=self.boundary.nodes, name=self.name,
+                         sigma_scaled=s.sigma_scaled)
 
     def beam_loads(self, t=None, thrust=None):
         """BeamLoads at time ``t`` [s] (loads times their history factors; None: full loads),
@@ -118,14 +121,9 @@ class Case:
         return replace(loads, follower_B=loads.follower_B + self.engine_loads(thrust))
 
     def engine_loads(self, thrust=None):
-        """Follower force/moment (n_nodes, 6) of the engines for ``thrust`` [N] per engine."""
+        """Follower force/moment (n_nodes, 6) of the engines for ``thrust`` [N] per engine (default nominal)."""
         thrust = [e.thrust for e in self.engines] if thrust is None else thrust
-        if len(thrust) != len(self.engines):
-            raise ValueError(f"thrust: {len(thrust)} values for {len(self.engines)} engines")
-        out = np.zeros((self.structure.n_nodes, 6))
-        for engine, T in zip(self.engines, thrust):
-            out[engine.node] += engine.follower_load(T)
-        return out
+        return engine_loads(self.engines, thrust, self.structure.n_nodes)
 
     def uvlm_params(self):
         """sharpfmu.uvlm UVLMParams of the surfaces on the reference beam nodes (case's [aero])."""

@@ -1,28 +1,13 @@
-"""Engines ``[[engines]]``: propellers as point forces rigidly linked to the structure.
+"""Engines ``[[engines]]``: propellers as point forces rigidly linked to the structure ->
+sharpfmu.beam.loads.Engine.
 
-Each engine pushes with its thrust T [N] along ``direction`` (a unit vector in the triad of
-its node, i.e. in a axes in the reference configuration) at ``offset`` [m] from the node
-(same axes): a follower force ``T d`` and moment ``offset x T d`` at the node (the
-propellers of the paper's HALE model, Sec. V.C). ``thrust`` is the nominal (trim) value;
-the beam FMU takes the thrust of each engine as an input.
+``direction`` (normalised here) and ``offset`` [m] are in the triad of the engine's node (a
+axes in the reference configuration); ``thrust`` [N] is the nominal (trim) value; the beam
+FMU takes the thrust of each engine as an input.
 """
-from dataclasses import dataclass
-
 import numpy as np
 
-
-@dataclass(frozen=True)
-class Engine:
-    name: str
-    node: int
-    direction: np.ndarray
-    offset: np.ndarray
-    thrust: float
-
-    def follower_load(self, thrust):
-        """Force and moment (6,) in the node triad for a thrust [N]."""
-        F = thrust * self.direction
-        return np.concatenate([F, np.cross(self.offset, F)])
+from sharpfmu.beam.loads import Engine
 
 
 def parse_engine(t, structure):

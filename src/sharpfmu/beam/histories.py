@@ -1,0 +1,92 @@
+"""Load time histories: a dimensionless factor f(t) that scales a nodal load.
+
+Kinds (t in s; every factor is 0 before the rise and stays at its last value after it):
+  constant      f = 1
+  step          f = 0 for t < start, 1 for t >= start
+  ramp          f = clip((t - start) / duration, 0, 1)
+  one_minus_cos f = (1 - cos(pi tau)) / 2, tau = clip((t - start) / duration, 0, 1)
+  table         piecewise linear through (time[i], values[i]), constant outside
+Bad values raise ValueError naming the field.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from sharpfmu.common.validation import finite_array
+
+
+def _tau(t, start, duration):
+    return np.clip((np.asarray(t, float) - start) / duration, 0.0, 1.0)
+
+
+def _finite(name, value):
+    if not np.isfinite(value):
+        raise ValueError(f"{name}: must be finite, got {value}")
+
+
+@dataclass(frozen=True)
+class Constant:
+    def factor(self, t):
+        return np.ones_like(np.asarray(t, float))
+
+
+@dataclass(frozen=True)
+class Step:
+    start: float = 0.0
+
+    def __post_init__(self):
+        _finite("start", self.start)
+
+    def factor(self, t):
+        return (np.asarray(t, float) >= self.start).astype(float)
+
+
+@dataclass(frozen=True)
+class Ramp:
+    start: float
+    duration: float
+
+    def __post_init__(self):
+        _finite("start", self.start)
+        if not (np.isfinite(self.duration) and self.duration > 0):
+            raise ValueError(f"duration: must be finite and > 0, got {self.duration}")
+
+    def factor(self, t):
+        return _tau(t, self.start, self.duration)
+
+
+@dataclass(frozen=True)
+class OneMinusCos(Ramp):
+    def factor(self, t):
+        return 0.5 * (1.0 - np.cos(np.pi * _tau(t, self.start, self.duration)))
+
+
+@dataclass(frozen=True)
+class Tabulated:
+    time: np.ndarray
+    values: np.ndarray
+
+    def __post_init__(self):
+        time = finite_array("time", self.time, (None,))
+        if time.size < 2:
+            raise ValueError(f"time: expected at least 2 times [s], got {time.size}")
+        if np.any(np.diff(time) <= 0):
+            raise ValueError("time: times must be strictly increasing")
+        object.__setattr__(self, "time", time)
+        object.__setattr__(self, "values", finite_array("values", self.values, time.shape))
+
+    def factor(self, t):
+        return np.interp(np.asarray(t, float), self.time, self.values)
+
+
+# kind name -> history class (the case file's and beam.json's ``kind``)
+HISTORY_KINDS = {"constant": Constant, "step": Step, "ramp": Ramp, "one_minus_cos": OneMinusCos,
+                 "table": Tabulated}
+
+
+def kind_of(history):
+    """The kind name of a history object (inverse of HISTORY_KINDS)."""
+    for name, cls in HISTORY_KINDS.items():
+        if type(history) is cls:
+            return name
+    raise ValueError(f"history: not a load history, got {type(history).__name__}")
