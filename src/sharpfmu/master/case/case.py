@@ -8,6 +8,8 @@ import numpy as np
 
 from sharpfmu.beam.loads import Gravity, assemble_loads, engine_loads
 from sharpfmu.beam.model import BeamModel
+from sharpfmu.beam.params import BeamParams, StaticStart
+from sharpfmu.beam.static import NewtonSettings
 from sharpfmu.master.case.aero import Aero, parse_aero
 from sharpfmu.master.case.boundary import Boundary, parse_boundary
 from sharpfmu.master.case.engines import parse_engine
@@ -19,7 +21,7 @@ from sharpfmu.master.case.reader import CaseError, Table
 from sharpfmu.master.case.sections import parse_section
 from sharpfmu.master.case.structure import Structure, build_structure
 from sharpfmu.master.case.surfaces import parse_surfaces
-from sharpfmu.master.case.study import Study, parse_study
+from sharpfmu.master.case.study import DynamicSettings, Study, parse_study
 
 
 # top-level tables of a case file, in the order they are read
@@ -29,7 +31,8 @@ SECTIONS = ("case", "structure", "sections", "points", "beams", "lumped_masses",
 
 @dataclass(frozen=True)
 class Case:
-    """A structural case. Build the solver inputs with ``beam_model()`` and ``beam_loads(t)``.
+    """A structural case. Build the solver inputs with ``beam_model()`` and ``beam_loads(t)``, the
+    beam unit's parameters with ``beam_params(step_size)``.
 
     ``structure``: numbered nodes/elements and node names; ``lumped_masses``: LumpedMass
     tuple; ``engines``: Engine tuple (follower thrust forces);
@@ -124,6 +127,20 @@ class Case:
         """Follower force/moment (n_nodes, 6) of the engines for ``thrust`` [N] per engine (default nominal)."""
         thrust = [e.thrust for e in self.engines] if thrust is None else thrust
         return engine_loads(self.engines, thrust, self.structure.n_nodes)
+
+    def beam_params(self, step_size, tip=None):
+        """The beam unit's BeamParams (sharpfmu.beam.params): the unscaled model and the case's sigma,
+        loads, histories, engines, gravity, the Newmark settings of [study.dynamic] (its defaults
+        without one), the static start of [study.static]; ``step_size`` [s] the communication step,
+        ``tip`` a node reference (default the last node)."""
+        dynamic = self.study.dynamic or DynamicSettings(dt=step_size, t_end=step_size)
+        static = self.study.static
+        return BeamParams(model=self._unscaled_model(), sigma=self.structure.stiffness_scale,
+                          free_flight=self.boundary.free_flight, loads=self.loads, histories=self.histories, engines=self.engines, gravity=self.gravity,
+                          newmark=dynamic.newmark(),
+                          static_start=StaticStart(False, static.load_steps,
+                                                   NewtonSettings(static.tolerance, static.max_iterations)),
+                          tip_node=None if tip is None else self.node(tip), step_size=step_size)
 
     def uvlm_params(self):
         """sharpfmu.uvlm UVLMParams of the surfaces on the reference beam nodes (case's [aero])."""
