@@ -1,4 +1,4 @@
-"""The beam as one steppable object: model + state + integrator (what the beam FMU wraps).
+"""The beam as one steppable object: model + state + integrator (what the Beam unit drives).
 
 ``BeamSolver(model, free_flight, settings)`` holds a BeamState; ``step(dt, loads,
 frame)`` advances it by one Newmark step; ``static(loads)`` replaces it with the static
