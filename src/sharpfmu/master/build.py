@@ -13,6 +13,7 @@ import shutil
 import tempfile
 
 from sharpfmu.beam import fmu as beam_fmu
+from sharpfmu.beam import io as beam_io
 from sharpfmu.uvlm import fmu as uvlm_fmu
 from sharpfmu.flightdyn import fmu as flightdyn_fmu
 from sharpfmu.common.fmi import build_fmu
@@ -22,11 +23,11 @@ from sharpfmu.master.ssp import write_ssp
 
 
 def _beam(case, case_path, data_dir, tip=None):
-    """Beam FMU: the case document (bases merged) and the resolved tip node."""
-    tip_node = case.structure.n_nodes - 1 if tip is None else case.node(tip)
-    write_document(case_path, data_dir / beam_fmu.CASE_FILE)
-    (data_dir / beam_fmu.SETTINGS_FILE).write_text(json.dumps({"case": case.name, "tip_node": tip_node}))
-    return beam_fmu.BeamSlave, [data_dir / beam_fmu.CASE_FILE, data_dir / beam_fmu.SETTINGS_FILE]
+    """Beam FMU: its BeamParams document (sharpfmu.beam.io), step size ``communication_step``
+    (else DEFAULT_STEP), tip node ``tip`` (a node reference, default the last node)."""
+    path = data_dir / beam_fmu.PARAMS_FILE
+    beam_io.write(case.beam_params(communication_step(case) or DEFAULT_STEP, tip), path)
+    return beam_fmu.BeamSlave, [path]
 
 
 def _uvlm(case, case_path, data_dir):
@@ -67,6 +68,9 @@ def build_unit(case, case_path, unit, out_dir, **options) -> Path:
         slave, resources = UNITS[unit](case, case_path, Path(tmp), **options)
         built = build_fmu(slave, model_name(case.name, unit), tmp, resources)
         return Path(shutil.move(built, out_dir / f"{unit}.fmu"))
+
+
+DEFAULT_STEP = 0.01  # s, the communication step of a case without dt, dynamic study or surfaces
 
 
 def communication_step(case, dt=None):
