@@ -6,13 +6,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import uniform_beam
 
 from sharpfmu.beam import io as beam_io
 from sharpfmu.beam.dynamic import NewmarkSettings
 from sharpfmu.beam.histories import HISTORY_KINDS, Constant, OneMinusCos, Ramp, Step, Tabulated
 from sharpfmu.beam.loads import BeamLoads, Engine, Gravity, NodalLoad, assemble_loads, engine_loads
-from sharpfmu.beam.model import LumpedMass
+from sharpfmu.beam.model import BeamModel, LumpedMass, section_mass_matrix, section_stiffness_matrix, straight_beam
 from sharpfmu.beam.newton import NewtonSettings
 from sharpfmu.beam.params import BeamInputs, BeamParams, StaticStart
 from sharpfmu.beam.solver import BeamSolver
@@ -28,8 +27,10 @@ def clamped_params(**overrides):
     """A cantilever with a lumped mass, nodal loads of every history kind in every frame, an
     engine, gravity and non-default settings."""
     lumped = (LumpedMass(node=8, mass=3.0, xi=np.array([0.1, -0.2, 0.05]), J_cg=np.diag([0.3, 0.2, 0.1])),)
-    model = uniform_beam(L=4.0, n_elem=8, EI_y=2e5, GJ=1e5, lumped=lumped)
-    model = dataclasses.replace(model, name="hand", sigma_scaled=np.arange(8) % 2 == 0)
+    S = section_stiffness_matrix(1e10, 1e10, 1e10, 1e5, 2e5, 4e6)
+    M = section_mass_matrix(0.75, [0.0, 0.0, 0.01], np.diag([0.1, 1e-4, 1e-4]))
+    model = BeamModel(*straight_beam([0, 0, 0], [4.0, 0, 0], 8, 2, S, M), lumped=lumped, clamped=(0,), name="hand",
+                      sigma_scaled=np.arange(8) % 2 == 0)
     histories = {"constant": Constant(), "s": Step(start=0.02), "r": Ramp(start=0.0, duration=0.05),
                  "c": OneMinusCos(start=0.01, duration=1.0 / 3.0),
                  "tab": Tabulated(time=np.array([0.0, 0.03, 0.1]), values=np.array([0.0, -0.7, 1.0 / 7.0]))}

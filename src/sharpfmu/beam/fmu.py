@@ -124,7 +124,8 @@ class BeamSlave(SharpSlave):
     def inputs(self):
         """BeamInputs from the input variables (frame inputs: clamped structures only)."""
         io = self.io
-        frame = {} if self.params.free_flight else {field: getattr(io, name) for name, (field, *_) in FRAME_INPUTS.items()}
+        frame = {} if self.params.free_flight else {
+            field: getattr(io, name) for name, (field, *_) in FRAME_INPUTS.items()}
         thrust = io.thrust if self.params.engines else np.zeros(0)
         return BeamInputs.at_rest(self.params, F_a=io.F_a, M_a=io.M_a, thrust=thrust, **frame)
 

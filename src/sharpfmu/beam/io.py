@@ -114,8 +114,10 @@ def _history(data, path):
     return _build(HISTORY_KINDS[kind], {k: v for k, v in data.items() if k != "kind"}, path)
 
 
-def _is_number(value):
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+# scalar field annotation -> test of a JSON value
+CHECKS = {float: lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
+          int: lambda v: isinstance(v, int) and not isinstance(v, bool),
+          bool: lambda v: isinstance(v, bool), str: lambda v: isinstance(v, str), tuple: lambda v: isinstance(v, list)}
 
 
 def _value(kind, value, key):
@@ -130,13 +132,10 @@ def _value(kind, value, key):
         if not isinstance(value, list) or arr is None or arr.dtype.kind not in "biuf":
             raise ValueError(f"{key}: expected a (nested) list of numbers")
         return arr
-    checks = {float: _is_number, int: lambda v: isinstance(v, int) and not isinstance(v, bool),
-              bool: lambda v: isinstance(v, bool), str: lambda v: isinstance(v, str),
-              tuple: lambda v: isinstance(v, list)}
     if kind == int | None:
-        kind = int if value is not None else type(None)
-    if kind is type(None):
-        return None
-    if not checks[kind](value):
+        if value is None:
+            return None
+        kind = int
+    if not CHECKS[kind](value):
         raise ValueError(f"{key}: expected {kind.__name__ if kind is not tuple else 'a list'}, got {value!r}")
     return float(value) if kind is float else tuple(value) if kind is tuple else value

@@ -22,6 +22,10 @@ def _flag(name, value):
         raise ValueError(f"{name}: expected true or false, got {value!r}")
 
 
+def _is_integer(value):
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+
+
 @dataclass(frozen=True)
 class StaticStart:
     """Start a clamped structure from its static equilibrium under the loads at t = 0 (``enabled``):
@@ -32,7 +36,7 @@ class StaticStart:
 
     def __post_init__(self):
         _flag("enabled", self.enabled)
-        if isinstance(self.load_steps, bool) or not isinstance(self.load_steps, (int, np.integer)) or self.load_steps < 1:
+        if not _is_integer(self.load_steps) or self.load_steps < 1:
             raise ValueError(f"load_steps: expected an integer >= 1, got {self.load_steps!r}")
 
 
@@ -98,8 +102,7 @@ class BeamParams:
                 raise ValueError(f"{name}: expected a {cls.__name__}, got {type(getattr(self, name)).__name__}")
         if self.tip_node is None:
             object.__setattr__(self, "tip_node", n - 1)
-        if isinstance(self.tip_node, bool) or not isinstance(self.tip_node, (int, np.integer)) \
-                or not 0 <= self.tip_node < n:
+        if not _is_integer(self.tip_node) or not 0 <= self.tip_node < n:
             raise ValueError(f"tip_node: expected a node index in 0..{n - 1}, got {self.tip_node!r}")
         object.__setattr__(self, "tip_node", int(self.tip_node))
         if isinstance(self.step_size, bool) or not (np.isfinite(self.step_size) and self.step_size > 0):

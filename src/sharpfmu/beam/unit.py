@@ -59,7 +59,8 @@ class Beam:
         norm = np.linalg.norm(quat_0)
         if not norm > 0.0:
             raise ValueError("quat_0 is zero: not an orientation")
-        if np.abs(R_a_0[ref] - R0[ref]).max() > 1e-9 * max(1.0, np.abs(R0[ref]).max()) or np.abs(Psi_0[ref]).max() > 1e-9:
+        moved = np.abs(R_a_0[ref] - R0[ref]).max() > 1e-9 * max(1.0, np.abs(R0[ref]).max())
+        if moved or np.abs(Psi_0[ref]).max() > 1e-9:
             raise ValueError(f"R_a_0/Psi_0: the reference node {ref + 1} carries frame a and must stay at "
                              f"R_a = {R0[ref].tolist()}, Psi = 0 (got {R_a_0[ref].tolist()}, {Psi_0[ref].tolist()})")
         st.q[:, :3] = R_a_0

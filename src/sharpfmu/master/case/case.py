@@ -136,7 +136,8 @@ class Case:
         dynamic = self.study.dynamic or DynamicSettings(dt=step_size, t_end=step_size)
         static = self.study.static
         return BeamParams(model=self._unscaled_model(), sigma=self.structure.stiffness_scale,
-                          free_flight=self.boundary.free_flight, loads=self.loads, histories=self.histories, engines=self.engines, gravity=self.gravity,
+                          free_flight=self.boundary.free_flight, loads=self.loads, histories=self.histories,
+                          engines=self.engines, gravity=self.gravity,
                           newmark=dynamic.newmark(),
                           static_start=StaticStart(False, static.load_steps,
                                                    NewtonSettings(static.tolerance, static.max_iterations)),
