@@ -34,7 +34,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from sharpfmu.beam.dynamic import NewmarkSettings
-from sharpfmu.beam.loads import BeamLoads
+from sharpfmu.beam.loads import BeamLoads, engine_loads
 from sharpfmu.common.rotations import quat_to_rotation
 from sharpfmu.common.validation import finite_array
 
@@ -69,10 +69,10 @@ def attitude_loads(system, loads, quat):
     return out
 
 
-def thrust_input_loads(case):
-    """Unit loads of the beam FMU's ``thrust`` inputs of a case (follower, one per engine)."""
-    n = len(case.engines)
-    return {f"thrust[{k + 1}]": BeamLoads(follower_B=case.engine_loads(e)) for k, e in enumerate(np.eye(n))}
+def thrust_input_loads(engines, n_nodes):
+    """Unit loads of the beam FMU's ``thrust`` inputs of ``engines`` (follower, one per engine)."""
+    unit = np.eye(len(engines))
+    return {f"thrust[{k + 1}]": BeamLoads(follower_B=engine_loads(engines, e, n_nodes)) for k, e in enumerate(unit)}
 
 
 def to_continuous(lam, dt):

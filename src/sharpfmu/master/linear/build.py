@@ -41,7 +41,7 @@ def linearise(case, state, loads, params, delta, dt, sigma=None, alpha=None, aer
     if alpha is None:
         alpha = case.study.dynamic.alpha if case.study.dynamic else 0.0
     aero = aero or LinearUVLM(params, uvlm_inputs(params, state, delta), dt)
-    extra = thrust_input_loads(case) if case.engines else None
+    extra = thrust_input_loads(case.engines, case.structure.n_nodes) if case.engines else None
     beam = LinearBeam(system, state if beam_state is None else beam_state, loads, dt, alpha, extra)
     return AeroelasticSystem(beam, aero)
 
