@@ -5,6 +5,7 @@ from dataclasses import replace
 from pathlib import Path
 import subprocess
 import sys
+import zipfile
 
 import numpy as np
 import pytest
@@ -12,8 +13,9 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 from fmi_helpers import Instance, LogCapture, assert_step_refused
+from sharpfmu.beam import io as beam_io
 from sharpfmu.beam.solver import BeamSolver, FrameState, NewtonSettings
-from sharpfmu.master.build import build_case
+from sharpfmu.master.build import DEFAULT_STEP, build_case, communication_step
 from sharpfmu.master.case import load_case
 from sharpfmu.master.case.study import DynamicSettings
 
@@ -206,6 +208,21 @@ def test_free_flying_frame_steps_like_beam_solver(built):
 
 def test_default_step_is_the_cases_dt(built):
     assert read_model_description(str(built["frame_table1"])).defaultExperiment.stepSize == "0.01"
+
+
+def test_resources_hold_the_beam_params_document_only(built, tmp_path):
+    """beam.fmu carries its BeamParams (case.beam_params at communication_step) and no case file;
+    its DefaultExperiment step is that document's step_size."""
+    for name, dt in (("cantilever", DEFAULT_STEP), ("frame_table1", 0.01)):
+        case = load_case(CASES / f"{name}.toml")
+        assert communication_step(case) == (None if name == "cantilever" else dt)
+        with zipfile.ZipFile(built[name]) as z:
+            data = [n for n in z.namelist() if n.startswith("resources/") and n.endswith((".json", ".toml"))]
+            assert data == ["resources/beam.json"]
+            (tmp_path / f"{name}.json").write_bytes(z.read("resources/beam.json"))
+        params = beam_io.read(tmp_path / f"{name}.json")
+        assert beam_io.to_document(params) == beam_io.to_document(case.beam_params(dt))
+        assert float(read_model_description(str(built[name])).defaultExperiment.stepSize) == params.step_size == dt
 
 
 def test_thrust_input_drives_the_engine_follower_force(tmp_path):

@@ -4,9 +4,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sharpfmu.beam.histories import HISTORY_KINDS
 from sharpfmu.beam.loads import BeamLoads
 from sharpfmu.beam.model import BeamModel
 from sharpfmu.master.case import Case, CaseError, load_case
+from sharpfmu.master.case.histories import PARSERS
 from sharpfmu.master.case.sections import rectangle_torsion_constant
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
@@ -245,6 +247,23 @@ duration = 2.0
     np.testing.assert_allclose(h["r"].factor(t), [0, 0, 0.5, 1, 1])
     np.testing.assert_allclose(h["c"].factor(t), [0, 0, 0.5, 1, 1], atol=1e-15)
     np.testing.assert_allclose(h["constant"].factor(t), 1.0)
+    assert list(PARSERS) == list(HISTORY_KINDS)  # a parser for each history kind of the library
+
+
+def test_beam_params_of_a_case():
+    """Case.beam_params: the unscaled model, the case's loads, histories, engines and settings."""
+    case = load_case(CASES / "frame_table1.toml")
+    p = case.beam_params(0.01)
+    assert p.free_flight and p.name == "frame_table1" and p.step_size == 0.01 and p.tip_node == 24
+    assert p.loads == case.loads and p.histories is case.histories and p.sigma == case.structure.stiffness_scale
+    np.testing.assert_array_equal(p.model.scaled(p.sigma).S, case.beam_model().S)
+    assert p.newmark == case.study.dynamic.newmark()
+    wing = load_case(CASES / "hale_wing.toml")
+    q = wing.beam_params(0.02, tip="right_wing.end")
+    assert q.tip_node == wing.node("right_wing.end") and not q.free_flight and not q.static_start.enabled
+    assert (q.static_start.load_steps, q.static_start.newton.tol) == (wing.study.static.load_steps,
+                                                                      wing.study.static.tolerance)
+    assert q.newmark.newton.max_iter == 20  # [study.dynamic] defaults without one
 
 
 def test_engine_thrust_is_a_follower_force_with_offset_moment():
