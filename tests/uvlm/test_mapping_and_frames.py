@@ -101,16 +101,16 @@ def test_elevator_deflection_adds_tail_lift():
     assert abs(CL1[0] - CL0[0]) < 0.1 * (CL1[1] - CL0[1])
 
 
-def test_state_copy_and_pickle_restore_bit_for_bit():
+def test_save_and_pickle_restore_bit_for_bit():
     """Saving the state, stepping, restoring and stepping again gives identical outputs."""
     params = rectangular_wing(4, 4, 8, wake_rows=6, free_wake=True, core_radius=0.01)
     inputs = UVLMInputs.at_rest(params)
     model = UVLM(params, inputs)
     for k in range(8):
         model.step(k * 0.025, 0.025, inputs)
-    saved = pickle.dumps(model.state.copy())
+    saved = pickle.dumps(model.save())
     a = model.step(0.2, 0.025, inputs)
-    model.state = pickle.loads(saved)
+    model.restore(pickle.loads(saved))
     b = model.step(0.2, 0.025, inputs)
     assert np.array_equal(a.F_a, b.F_a) and np.array_equal(a.Gamma_b, b.Gamma_b)
 

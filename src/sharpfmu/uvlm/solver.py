@@ -54,10 +54,6 @@ class UVLMState:
     Gamma_b_old: np.ndarray = None
     dt_old: float = 0.0
 
-    def copy(self):
-        """Independent deep copy (for FMU get/set state)."""
-        return copy.deepcopy(self)
-
 
 def _circulation_rate(G1, G0, Gm1, h1, h0, second_order):
     """dGamma/dt at n+1: backward difference, or variable-step BDF2 when Gamma^(n-1) is known."""
@@ -79,7 +75,8 @@ class UVLM:
 
     ``UVLM(params, inputs0, t0)`` starts from rest (no wake, Gamma = 0) at the lattice of
     inputs0; ``step(t, dt, inputs)`` advances to t + dt with inputs at t + dt;
-    ``solve_steady(inputs, dt)`` replaces the state by the steady solution.
+    ``solve_steady(inputs, dt)`` replaces the state by the steady solution; ``save()`` and
+    ``restore(saved)`` return to an earlier point bit for bit.
     """
 
     def __init__(self, params, inputs0, t0=0.0):
@@ -95,6 +92,16 @@ class UVLM:
         n = self._offsets[-1]
         self.state = UVLMState(t=float(t0), Gamma_b=np.zeros(n), Gamma_b_dot=np.zeros(n),
                                wakes=wakes, geometry=geometry)
+
+    def save(self):
+        """Deep copy of everything that evolves: the UVLMState and the cached LU of A_b with the
+        lattice it belongs to (picklable; for ``restore``)."""
+        return copy.deepcopy((self.state, self._lu_key, self._lu))
+
+    def restore(self, saved):
+        """Return to the point of ``saved`` (from ``save``; copied, so it can be restored again):
+        the following steps are bit-identical to those after the save."""
+        self.state, self._lu_key, self._lu = copy.deepcopy(saved)
 
     # -- geometry -----------------------------------------------------------------
     def _geometry(self, inputs):
