@@ -126,10 +126,56 @@ class UVLMParams:
                 raise ValueError(f"surface {s.name!r} has zero chord at section(s) {np.flatnonzero(chord <= 0)}")
             if not 0 <= s.hinge_index <= s.M:
                 raise ValueError(f"surface {s.name!r} hinge_index out of range")
-        if self.gust is not None and self.gust.kind not in ("1-cos", "sharp"):
-            raise ValueError(f"gust kind must be '1-cos' or 'sharp', got {self.gust.kind!r}")
-        if self.gust is not None and self.gust.kind == "1-cos" and not self.gust.length > 0:
-            raise ValueError("gust length must be positive")
+            if not (np.isfinite(s.ref_area) and s.ref_area >= 0 and np.isfinite(s.ref_chord) and s.ref_chord >= 0):
+                raise ValueError(f"surface {s.name!r} ref_area and ref_chord must be finite and >= 0 (0: default)")
+            if s.control_index < -1:
+                raise ValueError(f"surface {s.name!r} control_index must be >= -1 (-1: no control), "
+                                 f"got {s.control_index}")
+        finite_array("ref_point_a", self.ref_point_a, (3,))
+        if self.gust is not None:
+            for name in ("length", "amplitude", "x0"):
+                if not np.isfinite(getattr(self.gust, name)):
+                    raise ValueError(f"gust {name} is not finite")
+            if self.gust.kind not in ("1-cos", "sharp"):
+                raise ValueError(f"gust kind must be '1-cos' or 'sharp', got {self.gust.kind!r}")
+            if self.gust.kind == "1-cos" and not self.gust.length > 0:
+                raise ValueError("gust length must be positive")
+            finite_array("gust direction_G", self.gust.direction_G, (3,))
+
+
+@dataclass(frozen=True)
+class UVLMDocument:
+    """The uvlm unit's model data, all its FMU carries (JSON by ``sharpfmu.uvlm.io``).
+
+    name         : model name (the case's)
+    params       : UVLMParams: surfaces on the reference beam nodes R0_a, the defaults of the
+                   flight condition, wake and gust (its direction; None: no gust)
+    step_size    : s  communication step: the FMU's DefaultExperiment stepSize and the wake
+                   panel step of its steady start (dt ~ c/(M V_inf))
+    controls     : control-surface names, in the order of ``UVLMInputs.delta`` (Surface.control_index)
+    steady_start : start from the steady solution of the initial inputs (else from rest, no wake)
+    """
+    name: str
+    params: UVLMParams
+    step_size: float
+    controls: tuple = ()
+    steady_start: bool = False
+
+    def validate(self):
+        """Raise ValueError naming the first bad field."""
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"name must be a non-empty string, got {self.name!r}")
+        if not (np.isfinite(self.step_size) and self.step_size > 0):
+            raise ValueError(f"step_size must be positive and finite, got {self.step_size}")
+        self.params.validate()
+        for c in self.controls:
+            if not (isinstance(c, str) and c.isidentifier()):
+                raise ValueError(f"controls: {c!r} is not an identifier (it names the input delta_{c})")
+        if len(set(self.controls)) != len(self.controls):
+            raise ValueError(f"controls: duplicate names in {list(self.controls)}")
+        if len(self.controls) != self.params.n_controls:
+            raise ValueError(f"controls: {len(self.controls)} names for the {self.params.n_controls} "
+                             "control indices of the surfaces")
 
 
 @dataclass
