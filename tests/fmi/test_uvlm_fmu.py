@@ -1,10 +1,11 @@
-"""The UVLM FMU built from cases/wing_tail.toml: validated, run in fmpy (FMU2Slave, simulate_fmu)
-and libcosim with the result of UVLM called directly, steady start, rollback/serialize
-bit-exact, NaN and folding inputs refused with a logged reason, and coupled by hand to the
-beam FMU of the same case in one process (fmpy and libcosim)."""
+"""The UVLM FMU built from cases/wing_tail.toml: validated, carrying its uvlm document only, run in
+fmpy (FMU2Slave, simulate_fmu) and libcosim with the result of UVLM called directly, steady
+start, rollback/serialize bit-exact, NaN and folding inputs refused with a logged reason, and
+coupled by hand to the beam FMU of the same case in one process (fmpy and libcosim)."""
 from pathlib import Path
 import subprocess
 import sys
+import zipfile
 
 import numpy as np
 import pytest
@@ -13,8 +14,8 @@ from fmpy.validation import validate_fmu
 
 from fmi_helpers import Instance, assert_step_refused
 from test_beam_fmu import names
-from sharpfmu.uvlm import UVLM, UVLMInputs
-from sharpfmu.master.build import build_case
+from sharpfmu.uvlm import UVLM, UVLMInputs, io
+from sharpfmu.master.build import build_case, communication_step
 from sharpfmu.master.case import load_case
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -73,6 +74,17 @@ def test_validates_and_declares_the_beam_names(built):
     assert float(var["R_a[27,2]"].start) == 2.5 and var["delta_elevator"].unit == "rad"
     assert var["free_wake"].type == "Boolean" and var["wake_rows"].type == "Integer"
     assert "2: tail" in var["CL[2]"].description
+
+
+def test_carries_the_uvlm_document_only(built, tmp_path):
+    """resources/ holds the unit's document (no case file): the case's at its communication step."""
+    with zipfile.ZipFile(built["uvlm"]) as z:
+        assert [n for n in z.namelist() if n.endswith(".json")] == ["resources/uvlm.json"]
+        carried = z.read("resources/uvlm.json").decode()
+    case = load_case(CASE)
+    io.write(case.uvlm_document(communication_step(case)), tmp_path / "expected.json")
+    assert carried == (tmp_path / "expected.json").read_text()
+    assert io.read(tmp_path / "expected.json").controls == ("elevator",)
 
 
 def test_fmu2slave_matches_the_library(built):

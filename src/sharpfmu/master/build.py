@@ -14,6 +14,7 @@ import tempfile
 
 from sharpfmu.beam import fmu as beam_fmu
 from sharpfmu.uvlm import fmu as uvlm_fmu
+from sharpfmu.uvlm import io as uvlm_io
 from sharpfmu.flightdyn import fmu as flightdyn_fmu
 from sharpfmu.common.fmi import build_fmu
 from sharpfmu.master.case import load_case
@@ -30,9 +31,10 @@ def _beam(case, case_path, data_dir, tip=None):
 
 
 def _uvlm(case, case_path, data_dir):
-    """UVLM FMU: the case document (its [[surfaces]] and [aero])."""
-    write_document(case_path, data_dir / uvlm_fmu.CASE_FILE)
-    return uvlm_fmu.UVLMSlave, [data_dir / uvlm_fmu.CASE_FILE]
+    """UVLM FMU: the unit's document (sharpfmu.uvlm.io) at the communication step."""
+    path = data_dir / uvlm_fmu.DOCUMENT_FILE
+    uvlm_io.write(case.uvlm_document(communication_step(case)), path)
+    return uvlm_fmu.UVLMSlave, [path]
 
 
 def _flightdyn(case, case_path, data_dir, dynamics=None):

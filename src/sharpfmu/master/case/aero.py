@@ -14,8 +14,9 @@ class Aero:
     """Free stream u_inf_G = V_inf (cos a cos b, -sin b, sin a cos b) [m/s], density rho
     [kg/m^3], wake rows kept, free or prescribed wake, vortex core radius [m], the
     time-integration point epsilon of Eq. 2, the gust (None: none), ``steady_start``
-    (the UVLM FMU starts from the steady solution) and ``dt`` [s], the UVLM FMU's
-    DefaultExperiment step (None: chordwise panel length / V_inf)."""
+    (the UVLM FMU starts from the steady solution) and ``dt`` [s], the aero step: the
+    steady-wake panel step, and the communication step of a case without a [study] dt
+    (sharpfmu.master.build.communication_step; None: chordwise panel length / V_inf)."""
     V_inf: float
     rho: float = 1.225
     alpha: float = 0.0
@@ -50,7 +51,7 @@ def parse_gust(t):
         raise t.error("direction", "must not be the zero vector")
     gust = Gust(kind=kind, length=t.real("length", 10.0, positive=True, unit="m"),
                 amplitude=t.real("amplitude", unit="m/s"), x0=t.real("x0", 0.0, unit="m"),
-                direction_G=tuple(direction / np.linalg.norm(direction)))
+                direction_G=tuple(float(x) for x in direction / np.linalg.norm(direction)))
     t.done()
     return gust
 

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from sharpfmu.beam.model import BeamModel
+from sharpfmu.uvlm import UVLMDocument
 from sharpfmu.master.case.aero import Aero, parse_aero
 from sharpfmu.master.case.boundary import Boundary, parse_boundary
 from sharpfmu.master.case.engines import parse_engine
@@ -130,6 +131,13 @@ class Case:
     def uvlm_params(self):
         """sharpfmu.uvlm UVLMParams of the surfaces on the reference beam nodes (case's [aero])."""
         return self.aero.uvlm_params(self.surfaces, self.structure.R0_a)
+
+    def uvlm_document(self, step_size):
+        """sharpfmu.uvlm UVLMDocument, the uvlm FMU's model data: ``uvlm_params()``, the control
+        names, [aero] steady_start and the communication step ``step_size`` [s]
+        (sharpfmu.master.build.communication_step)."""
+        return UVLMDocument(name=self.name, params=self.uvlm_params(), step_size=step_size,
+                            controls=self.controls, steady_start=self.aero.steady_start)
 
     def total_mass(self):
         """Beam mass (sum of m L per element) plus lumped masses [kg]."""
