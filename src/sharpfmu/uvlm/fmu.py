@@ -82,7 +82,8 @@ class UVLMSlave(SharpSlave):
         names = ", ".join(f"{i + 1}: {s.name}" for i, s in enumerate(p.surfaces))
         for name, text in (("CL", "lift coefficient"), ("CDi", "induced drag coefficient"),
                            ("CM", "pitching moment coefficient about the origin of a")):
-            self.output(name, shape=(len(p.surfaces),), unit="1", description=f"{text} per surface ({names}), wind axes")
+            self.output(name, shape=(len(p.surfaces),), unit="1",
+                        description=f"{text} per surface ({names}), wind axes")
         self.output("Gamma_w_total", unit="m2/s", description="sum of the wake ring circulations, all surfaces")
         self.output("Gamma_b_max", unit="m2/s", description="largest |bound ring circulation|")
 
