@@ -5,6 +5,7 @@ import pytest
 from cases import CASES, write_case
 from sharpfmu.master.case import CaseError
 from sharpfmu.master.case import load_case
+from sharpfmu.master.case.flight import flight_params
 
 
 def test_flight_sections_of_a_case(tmp_path):
@@ -17,7 +18,7 @@ def test_flight_sections_of_a_case(tmp_path):
     assert [(c.name, c.trim, c.schedule.kind) for c in flight.propulsion] == [("left", 12.0, "none"),
                                                                               ("right", 12.0, "step")]
     assert flight.rigid_body.mass == 30.0 and flight.rigid_body.J_cg_a[0, 2] == -1.0
-    prop = flight.propulsion_model(case)
+    prop = flight_params(case, 0.005).propulsion_model()
     np.testing.assert_allclose(prop.position_a[1], case.structure.R0_a[case.node("right_wing.4")] + [-0.5, 0, 0])
     F_a, M_a = prop.loads_a(1.0)  # right engine stepped to 15 N: forward force, yaw moment
     np.testing.assert_allclose(F_a, [-27.0, 0.0, 0.0])

@@ -4,16 +4,18 @@ serialize bit-exact, NaN refused, the shared conformance checker."""
 from pathlib import Path
 import subprocess
 import sys
+import zipfile
 
 import numpy as np
 import pytest
-from fmpy import simulate_fmu
+from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 from fmi_helpers import Instance, assert_step_refused
-from sharpfmu.flightdyn import FlightDynamics, RigidState, euler_321_to_quat
-from sharpfmu.master.build import build_unit
+from sharpfmu.flightdyn import FlightDynamics, FlightInputs, euler_321_to_quat, io
+from sharpfmu.master.build import build_unit, communication_step
 from sharpfmu.master.case import load_case
+from sharpfmu.master.case.flight import flight_params
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "flightdyn"))
 from cases import write_case  # noqa: E402
@@ -39,19 +41,13 @@ def built(tmp_path_factory):
 
 
 def direct(path, n, F_a=F_IN, M_a=M_IN, frame=None):
-    """FlightDynamics stepped as the FMU does; ``frame`` (flexible): RigidState set at every step."""
-    from sharpfmu.flightdyn import Atmosphere, FlightModel
-    from sharpfmu.master.case.flight import commands
-    case = load_case(path)
-    flight = case.flight
-    rigid = flight.dynamics == "rigid"
-    model = FlightModel(commands(flight.controls), flight.propulsion_model(case), Atmosphere(flight.altitude),
-                        flight.rigid_body if rigid else None, case.gravity.g_G if rigid else np.zeros(3))
-    start = RigidState(flight.v_a, flight.omega_a, euler_321_to_quat(flight.attitude), flight.p_G) if rigid else frame
-    lib = FlightDynamics(model, start)
+    """FlightDynamics stepped as the FMU does; ``frame`` (flexible): FlightInputs of every step."""
+    params = flight_params(load_case(path), DT)
+    inputs = FlightInputs(F_total_a=F_a, M_total_a=M_a) if params.rigid else frame
+    lib = FlightDynamics(params, None if params.rigid else frame)
     for k in range(n):
-        lib.integrate(k * DT, DT, F_a, M_a) if rigid else lib.follow((k + 1) * DT, frame)
-    return lib.outputs()
+        out = lib.step(k * DT, DT, inputs)
+    return out
 
 
 def flat(out, rigid=True):
@@ -101,8 +97,8 @@ def test_rigid_fmu2slave_and_simulate_fmu_match_the_library(built):
 
 def test_flexible_mode_maps_the_beam_frame(built):
     path, fmu = built["flexible"]
-    frame = RigidState(np.array([-25.0, 0.1, 1.0]), np.array([0.01, 0.05, -0.02]),
-                       euler_321_to_quat([0.1, 0.08, -0.2]), np.array([-3.0, 0.2, 12.0]))
+    frame = FlightInputs(np.array([-25.0, 0.1, 1.0]), np.array([0.01, 0.05, -0.02]),
+                         euler_321_to_quat([0.1, 0.08, -0.2]), np.array([-3.0, 0.2, 12.0]))
     values = np.r_[frame.v_a, frame.omega_a, frame.quat, frame.p_G]
     u = Instance(fmu, start=dict(zip(FRAME, values)))
     u.step(DT, N)
@@ -152,6 +148,32 @@ def test_rollback_and_serialize_are_bit_exact(built):
     assert u.real(*FRAME, *OUT) == first
     u.slave.freeFMUstate(state)
     u.close()
+
+
+@pytest.mark.parametrize("mode", ["rigid", "flexible"])
+def test_resources_hold_the_parameter_document_only(built, mode, tmp_path):
+    """No case file in the FMU: its document is flight_params of the case at the case's communication step."""
+    path, fmu = built[mode]
+    case = load_case(path)
+    with zipfile.ZipFile(fmu) as z:
+        assert [n for n in z.namelist() if n.endswith(".json")] == ["resources/flightdyn.json"]  # no case.json
+        (tmp_path / "flightdyn.json").write_bytes(z.read("resources/flightdyn.json"))
+    expected = io.write(flight_params(case, communication_step(case)), tmp_path / "expected.json")
+    assert (tmp_path / "flightdyn.json").read_text() == expected.read_text()
+    assert io.read(expected).dynamics == mode
+    assert read_model_description(str(fmu)).defaultExperiment.stepSize == str(communication_step(case))
+
+
+def test_parameters_override_the_document_and_bad_ones_are_named(built):
+    fmu = built["rigid"][1]
+    u = Instance(fmu, start={"thrust_trim[1]": 20.0, "delta_schedule[1]": 0, "isa": False, "rho_0": 0.5})
+    u.step(DT, 4)
+    assert u.real("thrust[1]", "delta_elevator", "rho") == [20.0, 0.02, 0.5]
+    u.close()
+    assert_step_refused(fmu, DT, None, "delta_schedule[1] = 7: not a schedule kind", start={"delta_schedule[1]": 7},
+                        steps_before=0)
+    assert_step_refused(fmu, DT, None, "thrust channel 2 (right): duration: must be > 0",
+                        start={"thrust_T[2]": 0.0}, steps_before=0)
 
 
 @pytest.mark.parametrize("mode, name", [("rigid", "M_total_a[2]"), ("flexible", "quat[3]")])

@@ -1,8 +1,9 @@
-"""The flightdyn FMU: FMI variables of one case mapped onto a ``FlightDynamics`` (one doStep = one step).
+"""The flightdyn FMU: FMI variables of one vehicle mapped onto a ``FlightDynamics`` (one doStep = one step).
 
-Model data (resources/, written by ``sharpfmu.master.build``): ``case.json``, the case file as one document (its bases merged)
-(its [flight], [controls.NAME], [propulsion.NAME], [rigid_body], [[engines]], control surfaces
-and gravity) and ``flightdyn.json`` (the mode the build chose: "flexible" or "rigid").
+Model data (resources/, written by ``sharpfmu.master.build``): ``flightdyn.json``, the unit's
+parameter document (flightdyn/io.py: the mode, atmosphere, command channels, engines,
+rigid body, initial state, gravity, communication step). Its values are the start values of
+the FMU's parameters; the library is built from the document with the parameters' values.
 
 * flexible: inputs v_a, omega_a, quat, p_G carry the beam FMU's output names; each doStep
   takes them as the motion at t + dt and writes the outputs at t + dt.
@@ -13,26 +14,19 @@ and gravity) and ``flightdyn.json`` (the mode the build chose: "flexible" or "ri
 Both modes output one ``delta_<control>`` per control surface (the UVLM FMU's inputs),
 ``thrust[k]`` per engine (the beam FMU's input), density at altitude and inertial outputs.
 """
-import json
+from dataclasses import replace
 
-import numpy as np
-
+from sharpfmu.common import ports
 from sharpfmu.common.fmi import SharpSlave
-from sharpfmu.flightdyn import (Atmosphere, Commands, FlightDynamics, FlightModel, RigidBodyParams, RigidState,
-                            euler_321_to_quat)
+from sharpfmu.flightdyn.io import read
+from sharpfmu.flightdyn.params import Channel, FlightInputs, Schedule
+from sharpfmu.flightdyn.rigid_body import RigidBodyParams
 from sharpfmu.flightdyn.schedules import KINDS
-from sharpfmu.master.case import load_case
-from sharpfmu.master.case.flight import commands
+from sharpfmu.flightdyn.vehicle import FlightDynamics
 
-CASE_FILE = "case.json"
-SETTINGS_FILE = "flightdyn.json"
+DOCUMENT = "flightdyn.json"
 SCHEDULE = f"schedule kind: {', '.join(f'{i} {k}' for i, k in enumerate(KINDS))}"
-FRAME = {  # motion of frame a: name -> (shape, unit, description); inputs (flexible) or outputs (rigid)
-    "v_a": ((3,), "m/s", "velocity of the origin of frame a, in a"),
-    "omega_a": ((3,), "rad/s", "angular velocity of frame a, in a"),
-    "quat": ((4,), "1", "orientation of frame a, scalar-first quaternion a -> G"),
-    "p_G": ((3,), "m", "position of the origin of frame a in G"),
-}
+TRIM_PORTS = {"delta": ports.delta_trim, "thrust": ports.thrust_trim}  # channel group prefix -> trim port
 
 
 class FlightDynamicsSlave(SharpSlave):
@@ -41,39 +35,34 @@ class FlightDynamicsSlave(SharpSlave):
     description = "sharpfmu flightdyn: commands, propulsion, ISA atmosphere, inertial outputs, rigid 6-DOF (SHARP Eqs. 28-29)"
 
     def declare(self):
-        self.case = load_case(self.resource(CASE_FILE))
-        self.flight = self.case.flight
-        self.rigid = json.loads(self.resource(SETTINGS_FILE).read_text())["dynamics"] == "rigid"
-        case, flight = self.case, self.flight
-        dyn, aero = case.study.dynamic, case.aero
-        type(self).step_size = dyn.dt if dyn else (aero.step_size(case.surfaces) if aero else 0.01)
-        self.parameter("altitude_0", flight.altitude, unit="m", description="geometric altitude of the origin of G")
-        self.parameter("isa", flight.rho is None, type=bool,
+        self.params = p = read(self.resource(DOCUMENT))
+        type(self).step_size = p.step_size
+        self.sizes = {ports.CONTROLS: len(p.controls), ports.ENGINES: len(p.propulsion)}
+        self.delta_names = [ports.control(c.name).name for c in p.controls]
+        self.parameter("altitude_0", p.altitude_0, unit="m", description="geometric altitude of the origin of G")
+        self.parameter("isa", p.rho is None, type=bool,
                        description="density from the ISA 1976 at altitude_0 + p_G[3] (else the constant rho)")
-        self.parameter("rho_0", flight.rho or flight.atmosphere().density(flight.altitude), unit="kg/m3",
+        self.parameter("rho_0", p.rho or p.atmosphere().density(p.altitude_0), unit="kg/m3",
                        description="constant air density, used when isa is false")
-        self.channel_parameters("delta", flight.controls, "rad", "control deflection")
-        self.channel_parameters("thrust", flight.propulsion, "N", "engine thrust")
-        if self.rigid:
+        self.channel_parameters("delta", p.controls, "rad", "control deflection")
+        self.channel_parameters("thrust", p.propulsion, "N", "engine thrust")
+        if p.rigid:
             self.rigid_parameters()
-            self.input("F_total_a", shape=(3,), unit="N", description="aerodynamic force on the vehicle, in a "
-                                                                      "(UVLM FMU output F_total_a)")
-            self.input("M_total_a", shape=(3,), unit="N.m", description="aerodynamic moment about the origin of a, "
-                                                                        "in a (UVLM FMU output M_total_a)")
-        for name, (shape, unit, text) in FRAME.items():
-            if self.rigid:
-                self.output(name, shape=shape, unit=unit, description=text)
+            for port in ports.RESULTANT_LOADS:
+                self.input_port(port, description=f"{port.description} (UVLM FMU output {port.name})")
+        for port in ports.FRAME_MOTION:
+            if p.rigid:
+                self.output_port(port)
             else:
-                self.input(name, shape=shape, unit=unit, start=[1.0, 0, 0, 0] if name == "quat" else 0.0,
-                           description=f"{text} (beam FMU output {name})")
-        for c in flight.controls:
-            self.output(f"delta_{c.name}", unit="rad", description=f"commanded deflection of control surface "
-                                                                   f"{c.name!r} (UVLM FMU input delta_{c.name})")
-        if flight.propulsion:
-            names = ", ".join(f"{k + 1}: {c.name}" for k, c in enumerate(flight.propulsion))
-            self.output("thrust", shape=(len(flight.propulsion),), unit="N",
-                        description=f"thrust per engine ({names}) (beam FMU input thrust)")
-        self.output("rho", unit="kg/m3", description="air density at the altitude of the origin of a")
+                self.input_port(port, description=f"{port.description} (beam FMU output {port.name})")
+        for c in p.controls:
+            port = ports.control(c.name)
+            self.output_port(port, description=f"commanded {port.description} (UVLM FMU input {port.name})")
+        if p.propulsion:
+            names = ", ".join(f"{k + 1}: {c.name}" for k, c in enumerate(p.propulsion))
+            self.output_port(ports.thrust, **self.sizes,
+                             description=f"thrust per engine ({names}) (beam FMU input thrust)")
+        self.output_port(ports.rho)
         self.output("altitude", unit="m", description="geometric altitude of the origin of a, altitude_0 + p_G[3]")
         self.output("v_G", shape=(3,), unit="m/s", description="velocity of the origin of a, in G")
         self.output("omega_G", shape=(3,), unit="rad/s", description="angular velocity of frame a, in G")
@@ -87,75 +76,81 @@ class FlightDynamicsSlave(SharpSlave):
             return
         names = ", ".join(f"{k + 1}: {c.name}" for k, c in enumerate(channels))
         k = (len(channels),)
-        cmd = commands(channels)
-        self.parameter(f"{prefix}_trim", cmd.trim, shape=k, unit=unit, description=f"trim {text} ({names})")
-        self.parameter(f"{prefix}_schedule", cmd.kind, shape=k, type=int, description=f"{text} {SCHEDULE}")
-        self.parameter(f"{prefix}_amplitude", cmd.amplitude, shape=k, unit=unit,
+        self.parameter_port(TRIM_PORTS[prefix], [c.trim for c in channels], description=f"trim {text} ({names})",
+                            **self.sizes)
+        self.parameter(f"{prefix}_schedule", [KINDS.index(c.schedule.kind) for c in channels], shape=k, type=int,
+                       description=f"{text} {SCHEDULE}")
+        self.parameter(f"{prefix}_amplitude", [c.schedule.amplitude for c in channels], shape=k, unit=unit,
                        description=f"{text} schedule amplitude A (doublet: peak +A then -A)")
-        self.parameter(f"{prefix}_t0", cmd.t0, shape=k, unit="s", description=f"{text} schedule start t0")
-        self.parameter(f"{prefix}_T", cmd.duration, shape=k, unit="s",
+        self.parameter(f"{prefix}_t0", [c.schedule.start for c in channels], shape=k, unit="s",
+                       description=f"{text} schedule start t0")
+        self.parameter(f"{prefix}_T", [c.schedule.duration for c in channels], shape=k, unit="s",
                        description=f"{text} schedule duration T (ramp: rise time; doublet: each half)")
 
     def rigid_parameters(self):
-        body, flight = self.flight.rigid_body, self.flight
+        p = self.params
+        body = p.rigid_body
         self.parameter("mass", body.mass, unit="kg", description="vehicle mass")
         self.parameter("cg_a", body.cg_a, shape=(3,), unit="m", description="centre of gravity in a")
         self.parameter("J_cg_a", body.J_cg_a, shape=(3, 3), unit="kg.m2",
                        description="inertia tensor about the centre of gravity, a axes (symmetric)")
-        self.parameter("gravity", self.case.gravity.enabled, type=bool,
-                       description=f"apply gravity g_G = {self.case.gravity.g_G.tolist()} m/s2")
-        for name, value, unit, text in (("v_a_0", flight.v_a, "m/s", "initial v_a"),
-                                        ("omega_a_0", flight.omega_a, "rad/s", "initial omega_a"),
-                                        ("attitude_0", flight.attitude, "rad", "initial Euler angles 3-2-1 "
-                                                                               "(roll, pitch, yaw) of a in G"),
-                                        ("p_G_0", flight.p_G, "m", "initial p_G")):
-            self.parameter(name, value, shape=(3,), unit=unit, description=text)
+        self.parameter("gravity", p.gravity, type=bool, description=f"apply gravity g_G = {p.g_G.tolist()} m/s2")
+        self.parameter("v_a_0", p.v_a_0, shape=(3,), unit="m/s", description="initial v_a")
+        self.parameter("omega_a_0", p.omega_a_0, shape=(3,), unit="rad/s", description="initial omega_a")
+        self.parameter_port(ports.attitude_0, p.attitude_0,
+                            description="initial Euler angles 3-2-1 (roll, pitch, yaw) of a in G")
+        self.parameter("p_G_0", p.p_G_0, shape=(3,), unit="m", description="initial p_G")
         self.output("midpoint_iterations", type=int, description="implicit-midpoint iterations of the last step")
 
     # ---- library ----------------------------------------------------------------------------
-    def commands(self, prefix, channels):
-        """Commands of a channel group from its parameters (empty without channels)."""
-        if not channels:
-            return Commands.constant([])
-        io = self.io
-        return Commands(*(getattr(io, f"{prefix}_{p}").copy() for p in ("trim", "schedule", "amplitude", "t0", "T")))
+    def channels(self, prefix, channels):
+        """The channels with their trim and schedule from the FMU parameters <prefix>_trim, ..."""
+        trim, kind, amplitude, t0, T = (getattr(self.io, f"{prefix}_{p}") for p in ("trim", "schedule", "amplitude",
+                                                                                    "t0", "T"))
+        result = []
+        for k, c in enumerate(channels):
+            if not 0 <= kind[k] < len(KINDS):
+                raise ValueError(f"{prefix}_schedule[{k + 1}] = {kind[k]}: not a {SCHEDULE}")
+            try:
+                result.append(Channel(c.name, float(trim[k]), Schedule(KINDS[kind[k]], float(amplitude[k]),
+                                                                       float(t0[k]), float(T[k]))))
+            except ValueError as exc:  # names the Schedule field: t0 is start, T is duration
+                raise ValueError(f"{prefix} channel {k + 1} ({c.name}): {exc}") from None
+        return tuple(result)
+
+    def settings(self):
+        """The document's FlightParams with the values of the FMU parameters."""
+        io, p = self.io, self.params
+        values = dict(altitude_0=float(io.altitude_0), rho=None if bool(io.isa) else float(io.rho_0),
+                      controls=self.channels("delta", p.controls), propulsion=self.channels("thrust", p.propulsion))
+        if p.rigid:
+            values.update(rigid_body=RigidBodyParams(float(io.mass), io.cg_a.copy(), io.J_cg_a.copy()),
+                          gravity=bool(io.gravity), v_a_0=io.v_a_0.copy(), omega_a_0=io.omega_a_0.copy(),
+                          attitude_0=io.attitude_0.copy(), p_G_0=io.p_G_0.copy())
+        return replace(p, **values)
+
+    def inputs(self):
+        """FlightInputs of the mode's inputs (rigid: the resultant loads; flexible: the frame motion)."""
+        names = ports.RESULTANT_LOADS if self.params.rigid else ports.FRAME_MOTION
+        return FlightInputs(**{port.name: getattr(self.io, port.name).copy() for port in names})
 
     def initialize(self):
-        io, case, flight = self.io, self.case, self.flight
-        rigid = RigidBodyParams(float(io.mass), io.cg_a.copy(), io.J_cg_a.copy()) if self.rigid else None
-        model = FlightModel(controls=self.commands("delta", flight.controls),
-                            propulsion=flight.propulsion_model(case, self.commands("thrust", flight.propulsion)),
-                            atmosphere=Atmosphere(float(io.altitude_0), None if bool(io.isa) else float(io.rho_0)),
-                            rigid=rigid, g_G=case.gravity.g_G if self.rigid and bool(io.gravity) else np.zeros(3))
-        if self.rigid:
-            frame = RigidState(io.v_a_0.copy(), io.omega_a_0.copy(), euler_321_to_quat(io.attitude_0), io.p_G_0.copy())
-        else:
-            frame = self.frame_inputs(0.0)
-        library = FlightDynamics(model, frame)
-        self.write(library)
+        library = FlightDynamics(self.settings(), None if self.params.rigid else self.inputs())
+        self.write(library.outputs())
         return library
 
     def step(self, t, dt):
-        if self.rigid:
-            self.library.integrate(t, dt, self.io.F_total_a.copy(), self.io.M_total_a.copy())
-        else:
-            self.library.follow(t + dt, self.frame_inputs(t + dt))
-        self.write(self.library)
+        self.write(self.library.step(t, dt, self.inputs()))
 
-    def frame_inputs(self, t):
-        """RigidState of the frame inputs (flexible mode) at time t."""
+    def write(self, out):
         io = self.io
-        return RigidState(io.v_a.copy(), io.omega_a.copy(), io.quat.copy(), io.p_G.copy(), t)
-
-    def write(self, library):
-        io, out = self.io, library.outputs()
-        if self.rigid:
-            for name in FRAME:
-                getattr(io, name)[...] = getattr(out.frame, name)
-            io.midpoint_iterations[...] = library.body.last_iterations
-        for c, value in zip(self.flight.controls, out.delta):
-            getattr(io, f"delta_{c.name}")[...] = value
-        if self.flight.propulsion:
+        if self.params.rigid:
+            for port in ports.FRAME_MOTION:
+                getattr(io, port.name)[...] = getattr(out.frame, port.name)
+            io.midpoint_iterations[...] = out.midpoint_iterations
+        for name, value in zip(self.delta_names, out.delta):
+            getattr(io, name)[...] = value
+        if self.params.propulsion:
             io.thrust[...] = out.thrust
         io.rho[...] = out.rho
         io.altitude[...] = out.altitude

@@ -1,69 +1,85 @@
 """The vehicle around the structure: commands, propulsion, atmosphere and, in the rigid mode, the 6-DOF.
 
-``FlightDynamics(model, frame)`` holds the motion of frame a (a RigidState). Flexible mode
-(``model.rigid`` None): ``follow(t, frame)`` takes the motion computed by the beam. Rigid
-mode: ``integrate(t, dt, F_a, M_a)`` advances the RigidBody under the aerodynamic loads plus
-the engines' thrust (at mid-step) and gravity. ``outputs()`` gives everything at the current
-time: commands, thrust, density at altitude and the inertial quantities.
+``FlightDynamics(params, inputs0)`` holds the motion of frame a (a RigidState) in its
+``state``; ``step(t, dt, inputs) -> FlightOutputs`` advances it to t + dt:
+
+* flexible (``params.dynamics`` "flexible"): frame a moves as given, the beam's v_a,
+  omega_a, quat, p_G at t + dt (``inputs``; the start: ``inputs0``);
+* rigid: the RigidBody (rigid_body.py, Eqs. 27-29) advances from the initial state of
+  ``params`` under the held aerodynamic resultants F_total_a, M_total_a plus the engines'
+  thrust at t + dt/2 and gravity.
+
+``outputs()`` gives everything at the current time: commands, thrust, density at altitude
+and the inertial quantities. ``save()``/``restore(saved)`` copy the state whole.
 """
-from dataclasses import dataclass, field, replace
+import copy
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from sharpfmu.flightdyn.atmosphere import Atmosphere
-from sharpfmu.flightdyn.kinematics import Inertial, inertial
-from sharpfmu.flightdyn.propulsion import Propulsion
-from sharpfmu.flightdyn.rigid_body import RigidBody, RigidBodyParams, RigidState
-from sharpfmu.flightdyn.schedules import Commands
+from sharpfmu.flightdyn.kinematics import euler_321_to_quat, inertial
+from sharpfmu.flightdyn.params import FlightInputs, FlightOutputs, FlightParams, commands
+from sharpfmu.flightdyn.rigid_body import RigidBody, RigidState
 
 
-@dataclass(frozen=True)
-class FlightModel:
-    """controls: Commands [rad] (one per control surface); propulsion: Propulsion; atmosphere;
-    rigid: RigidBodyParams (None: flexible mode); g_G [m/s2] gravity of the rigid mode."""
-    controls: Commands
-    propulsion: Propulsion
-    atmosphere: Atmosphere
-    rigid: RigidBodyParams | None = None
-    g_G: np.ndarray = field(default_factory=lambda: np.zeros(3))
-
-
-@dataclass(frozen=True)
-class FlightOutputs:
-    """Frame motion (RigidState), delta [rad], thrust [N], altitude [m], rho [kg/m3], Inertial."""
+@dataclass
+class FlightState:
+    """Everything that evolves: the motion of frame a at its time ``frame.t`` and the
+    midpoint iterations of the last rigid step (0 before the first and in the flexible mode)."""
     frame: RigidState
-    delta: np.ndarray
-    thrust: np.ndarray
-    altitude: float
-    rho: float
-    inertial: Inertial
+    midpoint_iterations: int = 0
 
 
 class FlightDynamics:
-    """Flight-dynamics library object: copy it whole to save and restore its state."""
+    """Flight-dynamics library object of one vehicle (``params``: FlightParams)."""
 
-    def __init__(self, model: FlightModel, frame: RigidState):
-        self.model = model
-        self.body = None if model.rigid is None else RigidBody(model.rigid, replace(frame), model.g_G)
-        self.frame = frame
+    def __init__(self, params: FlightParams, inputs0: FlightInputs | None = None, t0: float = 0.0):
+        self.params = params
+        self.controls = commands(params.controls)
+        self.propulsion = params.propulsion_model()
+        self.atmosphere = params.atmosphere()
+        if params.rigid:
+            p = params
+            frame = RigidState(p.v_a_0.copy(), p.omega_a_0.copy(), euler_321_to_quat(p.attitude_0), p.p_G_0.copy(),
+                               float(t0))
+            self.body = RigidBody(p.rigid_body, frame, p.g_G if p.gravity else np.zeros(3))
+        else:
+            frame, self.body = self._frame(inputs0 or FlightInputs(), t0), None
+        self.state = FlightState(frame)
 
-    @property
-    def t(self) -> float:
-        return self.frame.t
+    @staticmethod
+    def _frame(inputs: FlightInputs, t: float) -> RigidState:
+        """The frame motion of flexible-mode inputs, at time t."""
+        u = inputs.validated()
+        return RigidState(u.v_a, u.omega_a, u.quat, u.p_G, float(t))
 
-    def follow(self, t: float, frame: RigidState):
-        """Flexible mode: frame a moves as given (the beam's v_a, omega_a, quat, p_G at time t)."""
-        self.frame = replace(frame, t=t)
-
-    def integrate(self, t: float, dt: float, F_a, M_a):
-        """Rigid mode: advance from t to t + dt under F_a, M_a (in a, about its origin, held) + thrust + gravity."""
-        F_T, M_T = self.model.propulsion.loads_a(t + 0.5 * dt)
-        self.body.state = replace(self.body.state, t=t)
-        self.frame = self.body.step(dt, np.asarray(F_a) + F_T, np.asarray(M_a) + M_T)
+    def step(self, t: float, dt: float, inputs: FlightInputs) -> FlightOutputs:
+        """Advance from t to t + dt (flexible: to the frame of ``inputs``; rigid: under its loads)."""
+        if not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be positive and finite, got {dt}")
+        if self.body is None:
+            self.state = FlightState(self._frame(inputs, t + dt))
+            return self.outputs()
+        u = inputs.validated()
+        F_T, M_T = self.propulsion.loads_a(t + 0.5 * dt)
+        self.body.state = replace(self.state.frame, t=t)
+        frame = self.body.step(dt, u.F_total_a + F_T, u.M_total_a + M_T)
+        self.state = FlightState(frame, self.body.last_iterations)
+        return self.outputs()
 
     def outputs(self) -> FlightOutputs:
-        f, m = self.frame, self.model
-        altitude = m.atmosphere.altitude_0 + float(f.p_G[2])
-        return FlightOutputs(frame=f, delta=m.controls.values(f.t), thrust=m.propulsion.thrust_at(f.t),
-                             altitude=altitude, rho=m.atmosphere.density(altitude),
-                             inertial=inertial(f.v_a, f.omega_a, f.quat))
+        """Outputs at the current time (the initial ones before the first step)."""
+        f = self.state.frame
+        altitude = self.atmosphere.altitude_0 + float(f.p_G[2])
+        return FlightOutputs(frame=f, delta=self.controls.values(f.t), thrust=self.propulsion.thrust_at(f.t),
+                             altitude=altitude, rho=self.atmosphere.density(altitude),
+                             inertial=inertial(f.v_a, f.omega_a, f.quat),
+                             midpoint_iterations=self.state.midpoint_iterations)
+
+    def save(self) -> FlightState:
+        """A deep copy of the state (for ``restore``)."""
+        return copy.deepcopy(self.state)
+
+    def restore(self, saved: FlightState):
+        """Set the state to a deep copy of ``saved`` (a state may be restored again)."""
+        self.state = copy.deepcopy(saved)

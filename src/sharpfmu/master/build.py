@@ -14,9 +14,10 @@ import tempfile
 
 from sharpfmu.beam import fmu as beam_fmu
 from sharpfmu.uvlm import fmu as uvlm_fmu
-from sharpfmu.flightdyn import fmu as flightdyn_fmu
+from sharpfmu.flightdyn import fmu as flightdyn_fmu, io as flightdyn_io
 from sharpfmu.common.fmi import build_fmu
 from sharpfmu.master.case import load_case
+from sharpfmu.master.case.flight import flight_params
 from sharpfmu.master.case.case import write_document
 from sharpfmu.master.ssp import write_ssp
 
@@ -36,11 +37,14 @@ def _uvlm(case, case_path, data_dir):
 
 
 def _flightdyn(case, case_path, data_dir, dynamics=None):
-    """flightdyn FMU: the case document and the mode (``dynamics``, default [flight] dynamics)."""
-    write_document(case_path, data_dir / flightdyn_fmu.CASE_FILE)
-    mode = dynamics or case.flight.dynamics
-    (data_dir / flightdyn_fmu.SETTINGS_FILE).write_text(json.dumps({"case": case.name, "dynamics": mode}))
-    return flightdyn_fmu.FlightDynamicsSlave, [data_dir / flightdyn_fmu.CASE_FILE, data_dir / flightdyn_fmu.SETTINGS_FILE]
+    """flightdyn FMU: its parameter document (sharpfmu.flightdyn.io) with the case's communication
+    step and the mode (``dynamics``, default [flight] dynamics)."""
+    step_size = communication_step(case)
+    if step_size is None:
+        raise ValueError(f"case {case.name!r}: no communication step for the flightdyn FMU "
+                         "(give [study.simulate] dt or [study.dynamic] dt)")
+    path = flightdyn_io.write(flight_params(case, step_size, dynamics), data_dir / flightdyn_fmu.DOCUMENT)
+    return flightdyn_fmu.FlightDynamicsSlave, [path]
 
 
 # unit name -> builder(case, case_path, data_dir, **options) -> (slave class, resource files)

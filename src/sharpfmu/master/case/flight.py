@@ -3,42 +3,20 @@
 ``parse_flight(root, case)`` reads all four into one ``Flight`` (defaults when absent):
 the atmosphere (altitude for the ISA, or a constant density), the initial motion of
 frame a, the command of every control surface of ``case.controls`` and every engine of
-``case.engines`` (trim value + schedule), and the rigid-body data of the rigid 6-DOF mode.
+``case.engines`` (trim value + schedule: ``sharpfmu.flightdyn.Channel``), and the rigid-body
+data of the rigid 6-DOF mode. ``flight_params(case, step_size)`` is the flightdyn unit's
+parameter document of a case (``sharpfmu.flightdyn.FlightParams``).
 """
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from sharpfmu.flightdyn import KINDS, Atmosphere, Commands, Propulsion, RigidBodyParams
+from sharpfmu.flightdyn import KINDS, Atmosphere, Channel, FlightParams, RigidBodyParams, Schedule
+from sharpfmu.flightdyn.params import DYNAMICS
 from sharpfmu.master.case.masses import _inertia
 from sharpfmu.master.case.reader import CaseError
 
 SECTIONS = ("flight", "controls", "propulsion", "rigid_body")
-DYNAMICS = ("flexible", "rigid")
-
-
-@dataclass(frozen=True)
-class Schedule:
-    """``kind`` (schedules.KINDS), amplitude (rad or N), start t0 [s], duration T [s]."""
-    kind: str = "none"
-    amplitude: float = 0.0
-    start: float = 0.0
-    duration: float = 1.0
-
-
-@dataclass(frozen=True)
-class Channel:
-    """One command channel: name, trim value (rad or N) and schedule."""
-    name: str
-    trim: float = 0.0
-    schedule: Schedule = Schedule()
-
-
-def commands(channels) -> Commands:
-    """sharpfmu.flightdyn Commands of a tuple of Channel."""
-    return Commands(trim=[c.trim for c in channels], kind=[KINDS.index(c.schedule.kind) for c in channels],
-                    amplitude=[c.schedule.amplitude for c in channels], t0=[c.schedule.start for c in channels],
-                    duration=[c.schedule.duration for c in channels])
 
 
 @dataclass(frozen=True)
@@ -61,14 +39,6 @@ class Flight:
 
     def atmosphere(self) -> Atmosphere:
         return Atmosphere(altitude_0=self.altitude, rho=self.rho)
-
-    def propulsion_model(self, case, thrust: Commands | None = None) -> Propulsion:
-        """Propulsion of the case's engines (position = node + offset, in a) with the ``thrust``
-        commands (default: those of this Flight)."""
-        R0_a = case.structure.R0_a
-        return Propulsion(thrust=commands(self.propulsion) if thrust is None else thrust,
-                          position_a=[R0_a[e.node] + e.offset for e in case.engines],
-                          direction_a=[e.direction for e in case.engines])
 
 
 def parse_schedule(t):
@@ -133,3 +103,18 @@ def parse_flight(root, case) -> Flight:
     except ValueError as exc:
         raise t.error("altitude", str(exc)) from None
     return flight
+
+
+def flight_params(case, step_size, dynamics=None) -> FlightParams:
+    """The flightdyn unit's data of ``case``: its flight sections, the engines at node + offset
+    (in a), gravity; ``step_size`` [s] the communication step, ``dynamics`` (default
+    ``[flight] dynamics``) the mode."""
+    flight, R0_a, engines = case.flight, case.structure.R0_a, case.engines
+    return FlightParams(case=case.name, dynamics=dynamics or flight.dynamics, step_size=step_size,
+                        altitude_0=flight.altitude, rho=flight.rho, controls=flight.controls,
+                        propulsion=flight.propulsion,
+                        engine_position_a=np.reshape([R0_a[e.node] + e.offset for e in engines], (len(engines), 3)),
+                        engine_direction_a=np.reshape([e.direction for e in engines], (len(engines), 3)),
+                        rigid_body=flight.rigid_body, v_a_0=flight.v_a, omega_a_0=flight.omega_a,
+                        attitude_0=flight.attitude, p_G_0=flight.p_G, gravity=case.gravity.enabled,
+                        g_G=case.gravity.g_G)
