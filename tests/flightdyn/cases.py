@@ -1,5 +1,10 @@
-"""Case files for the flightdyn tests: cases/wing_tail.toml with engines and the flight sections."""
+"""Data of the flightdyn tests: cases/wing_tail.toml with engines and the flight sections, and
+the same vehicle as FlightParams given directly."""
 from pathlib import Path
+
+import numpy as np
+
+from sharpfmu.flightdyn import Channel, FlightParams, RigidBodyParams, Schedule
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 
@@ -51,3 +56,20 @@ def write_case(tmp_path, dynamics="rigid", gravity=True):
     path = Path(tmp_path) / f"flight_{dynamics}.toml"
     path.write_text(text + FLIGHT.replace("{dynamics}", dynamics))
     return path
+
+
+def library_params(dynamics="rigid", **overrides):
+    """FlightParams of the FLIGHT vehicle given directly (no case file): the elevator doublet,
+    the right engine stepped, the rigid body; ``overrides`` replace fields."""
+    values = dict(case="flight_test", dynamics=dynamics, step_size=0.005, altitude_0=20000.0, rho=None,
+                  controls=(Channel("elevator", 0.02, Schedule("doublet", 0.08726646259971647, 0.01, 0.02)),),
+                  propulsion=(Channel("left", 12.0), Channel("right", 12.0, Schedule("step", 3.0, 0.02))),
+                  engine_position_a=np.array([[-0.5, -4.0, 0.0], [-0.5, 4.0, 0.0]]),
+                  engine_direction_a=np.array([[-1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]),
+                  rigid_body=RigidBodyParams(30.0, np.array([0.3, 0.0, 0.05]),
+                                             np.array([[120.0, 0.0, -1.0], [0.0, 40.0, 0.0], [-1.0, 0.0, 150.0]])),
+                  v_a_0=np.array([-1.0, 0.0, 0.2]), omega_a_0=np.array([0.0, 0.1, 0.0]),
+                  attitude_0=np.array([0.0, 0.05, 0.0]), p_G_0=np.zeros(3), gravity=True,
+                  g_G=np.array([0.0, 0.0, -9.80665]))
+    values.update(overrides)
+    return FlightParams(**values)
