@@ -1,7 +1,7 @@
 """Wall time of one Goland flutter search (cases/goland_flutter.toml: 32 elements, M = 16,
 N = 32, 160 wake rows, rho = 1.020 kg/m^3, alpha = 0.01 deg, about the undeformed wing) by both
 methods of flutter_search, ARPACK at every speed and the modes tracked on the wake-eliminated
-eigenproblem (sharpfmu.master.linear.tracking), and where the time goes: the models (the first builds the
+eigenproblem (sharpfmu.master.analyses.linear.tracking), and where the time goes: the models (the first builds the
 LinearUVLM; LinearUVLM.at_flight moves it to the other speeds), ARPACK (largest Re lambda; for
 "track" the seed at the first speed and the check at V_f) and the Newton tracking; the CPU time
 of all threads beside the wall time (the machine is shared). The numba compile / cache load and
@@ -17,11 +17,13 @@ import time
 
 import numpy as np
 
-import sharpfmu.master.linear.flutter as flutter
-import sharpfmu.master.linear.tracking as tracking
+import sharpfmu.master.analyses.linear.flutter as flutter
+import sharpfmu.master.analyses.linear.tracking as tracking
 from sharpfmu.master.case import load_case
-from sharpfmu.master.linear.build import undeformed_model_at
-from sharpfmu.master.linear.flutter import METHODS, flutter_search, modes
+from sharpfmu.master.analyses.linear.build import undeformed_model_at
+from sharpfmu.master.analyses.linear.flutter import flutter_search
+from sharpfmu.master.analyses.linear.modes import modes
+from sharpfmu.master.settings import FLUTTER_METHODS
 
 CASE = "cases/goland_flutter.toml"
 COARSE = "cases/goland.toml"
@@ -29,7 +31,7 @@ SHARPY = 20.6  # s, issue 5
 
 
 def timed_model(case, times):
-    """V -> AeroelasticSystem (sharpfmu.master.linear.build.undeformed_model_at: one LinearUVLM, moved from
+    """V -> AeroelasticSystem (sharpfmu.master.analyses.linear.build.undeformed_model_at: one LinearUVLM, moved from
     speed to speed), adding the wall time of each model to ``times``."""
     s = case.study.flutter
     model = undeformed_model_at(case, s.rho, s.alpha)
@@ -78,7 +80,7 @@ def run(case, speeds, method):
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--speeds", type=float, nargs="+", default=[150.0, 190.0], help="sweep speeds [m/s]")
-    p.add_argument("--methods", nargs="+", choices=METHODS, default=list(METHODS))
+    p.add_argument("--methods", nargs="+", choices=FLUTTER_METHODS, default=list(FLUTTER_METHODS))
     p.add_argument("--repeat", type=int, default=3, help="searches per method")
     args = p.parse_args()
     case = load_case(CASE)

@@ -15,8 +15,9 @@ import numpy as np
 
 from sharpfmu.master.build import build_case
 from sharpfmu.master.case import load_case
-from sharpfmu.master.simulate import CoupledSystem, start_values
-from sharpfmu.master.trim import TrimProblem, trim
+from sharpfmu.master.cosim.start import start_values
+from sharpfmu.master.cosim.system import CoupledSystem
+from sharpfmu.master.analyses.trim import TrimProblem, trim
 
 CASE = "cases/hale_doublet.toml"
 DT = 0.02

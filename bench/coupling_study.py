@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from sharpfmu.master.build import build_case  # noqa: E402
-from sharpfmu.master.simulate import CoupledSystem  # noqa: E402
+from sharpfmu.master.cosim.system import CoupledSystem  # noqa: E402
 
 CASE = ROOT / "cases" / "wing_tail.toml"
 GUST = {"gust_kind": 1, "gust_length": 2.5, "gust_amplitude": 1.0, "gust_x0": -0.5}

@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 from sharpfmu.master.case import load_case
-from sharpfmu.master.linear.flutter import flutter_search
+from sharpfmu.master.analyses.linear.flutter import flutter_search
 from sharpfmu.master.studies.flutter import model_at
 
 ROOT = Path(__file__).resolve().parents[1]

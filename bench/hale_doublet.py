@@ -1,9 +1,9 @@
 """Figure 11 of the SHARP paper: the HALE (cases/hale.toml) trimmed at 25 m/s (nonlinear trim,
-sharpfmu.master.trim), then an elevator (1-cos) doublet of 5 deg, T = 1 s, from t0 = 0.5 s, dt = 0.02 s,
+sharpfmu.master.analyses.trim), then an elevator (1-cos) doublet of 5 deg, T = 1 s, from t0 = 0.5 s, dt = 0.02 s,
 Gauss-Seidel + predictor, for sigma = 1e-5, 0.2, 0.5; v_G,x, v_G,z, omega_G,y of frame a in G on
 one figure (docs/figures/hale_doublet.png), the oscillation amplitudes per sigma, and (``--rigid``)
 the rigid 6-DOF model of the same mass, cg, inertia and aerodynamics (uvlm + flightdyn rigid,
-sharpfmu.master.mass_properties) trimmed by the linear trim at sigma = 1e-5.
+sharpfmu.master.analyses.mass_properties) trimmed by the linear trim at sigma = 1e-5.
 
     python bench/hale_doublet.py --t-end 10 --rigid          # about 2-4 min on this 2-core machine
     python bench/hale_doublet.py --sigma 1e-5 --t-end 2 --no-doublet   # drift from trim
@@ -16,11 +16,11 @@ import numpy as np
 
 from sharpfmu.common.rotations import quat_to_rotation
 from sharpfmu.master.case import load_case
-from sharpfmu.master.mass_properties import write_rigid_case
-from sharpfmu.master.plots import _save
-from sharpfmu.master.results import read_table
-from sharpfmu.master.simulate import simulate
-from sharpfmu.master.trim import TrimProblem, TrimSettings, trim
+from sharpfmu.master.analyses.mass_properties import write_rigid_case
+from sharpfmu.master.output.plots import _save
+from sharpfmu.master.output.results import read_table
+from sharpfmu.master.studies.simulate import simulate
+from sharpfmu.master.analyses.trim import TrimProblem, TrimSettings, trim
 
 ROOT = Path(__file__).resolve().parents[1]
 HALE = ROOT / "cases" / "hale.toml"

@@ -24,10 +24,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from sharpfmu.master.case import load_case  # noqa: E402
-from sharpfmu.master.linear.aircraft import VARIANTS, aircraft_model, flight_modes, reference  # noqa: E402
-from sharpfmu.master.linear.flutter import modes  # noqa: E402
+from sharpfmu.master.analyses.linear.aircraft import VARIANTS, aircraft_model, flight_modes, reference  # noqa: E402
+from sharpfmu.master.analyses.linear.modes import modes  # noqa: E402
 from sharpfmu.master.run import run_case  # noqa: E402
-from sharpfmu.master.studies.flutter import plot_sigma  # noqa: E402
+from sharpfmu.master.output.plots import flutter_sigma  # noqa: E402
 
 CASE = ROOT / "cases" / "hale_flutter.toml"
 
@@ -57,7 +57,7 @@ def timing(sigma, variant, V, k):
     for (file, _, func), (_, calls, _, cum, _) in stats.stats.items():
         for owner, name in parts.items():
             tag = {"LinearUVLM": "uvlm/linear.py", "LinearBeam": "beam/linear.py",
-                   "AeroelasticSystem": "linear/system.py", "trim": "src/sharpfmu/master/trim.py",
+                   "AeroelasticSystem": "linear/system.py", "trim": "master/analyses/trim.py",
                    "eigs": "arpack.py", "_step": "linear/system.py"}[owner]
             if func == name and file.endswith(tag):
                 print(f"  {owner + '.' + name:28s} {cum:7.2f} s  ({calls} calls)")
@@ -85,7 +85,7 @@ def main(argv=None):
     if args.timing:
         timing(args.sigma, args.variant, args.V, 12)
     elif args.plot:
-        plot_sigma(args.plot, args.figure, "HALE (cases/hale_flutter.toml): flutter vs sigma")
+        flutter_sigma(args.plot, args.figure, "HALE (cases/hale_flutter.toml): flutter vs sigma")
     else:
         result = run_case(CASE, args.out, workers=args.workers, quiet=False, kinds=("flutter",))
         for label, path in result.files.items():

@@ -1,5 +1,5 @@
 """Figure 11 of the SHARP paper, linearised (Sec. V.D): the HALE (cases/hale.toml) trimmed at
-25 m/s (nonlinear trim, sharpfmu.master.linear.aircraft.reference(..., "nonlinear", ...)), the coupled
+25 m/s (nonlinear trim, sharpfmu.master.analyses.linear.aircraft.reference(..., "nonlinear", ...)), the coupled
 linear model of the free aircraft about it (Eq. 41), the (1-cos) elevator doublet of flightdyn
 (A = 5 deg, t0 = 0.5 s, T = 1 s, src/sharpfmu/flightdyn/schedules.py) propagated at dt = 0.02 s for
 sigma = 1e-5, 0.2, 0.5: v_G,x, v_G,z, omega_G,y increments (Figure 11 b-d,
@@ -24,11 +24,11 @@ from hale_doublet import DT, HALE, SIGMAS, T0, doublet, signals  # noqa: E402
 
 from sharpfmu.flightdyn.schedules import KINDS, Commands  # noqa: E402
 from sharpfmu.master.case import load_case  # noqa: E402
-from sharpfmu.master.linear.aircraft import aircraft_model, reference  # noqa: E402
-from sharpfmu.master.linear.response import input_history, respond  # noqa: E402
-from sharpfmu.master.plots import _save  # noqa: E402
-from sharpfmu.master.results import read_table  # noqa: E402
-from sharpfmu.master.simulate import simulate  # noqa: E402
+from sharpfmu.master.analyses.linear.aircraft import aircraft_model, reference  # noqa: E402
+from sharpfmu.master.analyses.linear.response import input_history, respond  # noqa: E402
+from sharpfmu.master.output.plots import _save  # noqa: E402
+from sharpfmu.master.output.results import read_table  # noqa: E402
+from sharpfmu.master.studies.simulate import simulate  # noqa: E402
 
 V, AMPLITUDE, DURATION = 25.0, 5.0, 1.0  # m/s, deg, s (Figure 11)
 NAMES = ("v_G,x", "v_G,z", "omega_G,y")

@@ -1,4 +1,4 @@
-"""Static aeroelastic solution (sharpfmu.master.aeroelastic): rigid limit, linear limit, wash-in, load conservation;
+"""Static aeroelastic solution (sharpfmu.master.analyses.aeroelastic): rigid limit, linear limit, wash-in, load conservation;
 Newton vs fixed point, static divergence (Patil, Hodges & Cesnik 2001), response near divergence."""
 from dataclasses import replace
 from pathlib import Path
@@ -10,10 +10,10 @@ from sharpfmu.beam.assembly import BeamSystem
 from sharpfmu.beam.loads import BeamLoads
 from sharpfmu.beam.state import BeamState
 from sharpfmu.common.rotations import quat_to_rotation
-from sharpfmu.master.aeroelastic import (AeroelasticError, AeroelasticSettings, LinearStructure, aero_loads_a, case_uvlm,
+from sharpfmu.master.analyses.aeroelastic import (AeroelasticError, AeroelasticSettings, LinearStructure, aero_loads_a, case_uvlm,
                                 divergence, feedback_eigenvalue, solve_static_aeroelastic, uvlm_inputs)
 from sharpfmu.master.case import Case, CaseError, load_case
-from sharpfmu.master.results import read_table
+from sharpfmu.master.output.results import read_table
 from sharpfmu.master.run import run_case
 
 CASES = Path(__file__).resolve().parents[2] / "cases"

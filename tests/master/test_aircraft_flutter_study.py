@@ -14,11 +14,11 @@ from scipy.spatial.transform import Rotation
 from sharpfmu.beam.state import FrameState
 from sharpfmu.common.rotations import quat_to_rotation
 from sharpfmu.master.case import CaseError, load_case
-from sharpfmu.master.linear.aircraft import aircraft_model, undeformed_reference
-from sharpfmu.master.results import read_table
+from sharpfmu.master.analyses.linear.aircraft import aircraft_model, undeformed_reference
+from sharpfmu.master.output.results import read_table
 from sharpfmu.master.run import run_case
-from sharpfmu.master.studies.flutter import write_mode_shape
-from sharpfmu.master.trim import pitch_quat
+from sharpfmu.master.output.paraview import write_mode_shape
+from sharpfmu.master.analyses.trim import pitch_quat
 from coarse_cases import COARSE_HALE
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -294,8 +294,8 @@ def test_base_cycle_and_missing_base_are_case_errors(tmp_path):
 def test_hale_doublet_cases_are_the_hale_with_the_figure_11_doublet():
     """hale_doublet.toml = hale.toml + the elevator doublet (5 deg, T = 1 s) + a trimmed
     simulate study; hale_doublet_rigid.toml = the same as a rigid body whose mass, cg and
-    inertia are those of the beam model (regenerate with sharpfmu.master.mass_properties if it changes)."""
-    from sharpfmu.master.mass_properties import mass_properties
+    inertia are those of the beam model (regenerate with sharpfmu.master.analyses.mass_properties if it changes)."""
+    from sharpfmu.master.analyses.mass_properties import mass_properties
     hale, doublet, rigid = (load_case(CASES / f"{n}.toml") for n in ("hale", "hale_doublet", "hale_doublet_rigid"))
     assert np.array_equal(doublet.structure.R0_a, hale.structure.R0_a)
     assert all(np.array_equal(a.xi_a, b.xi_a) for a, b in zip(doublet.surfaces, hale.surfaces))

@@ -1,5 +1,5 @@
 """examples/: the plain-fmpy coupling script and the libcosim SSP script run on a freshly
-built case; the fmpy script (staggered, no predictor) agrees with sharpfmu.master.simulate."""
+built case; the fmpy script (staggered, no predictor) agrees with sharpfmu.master.cosim.system."""
 from pathlib import Path
 import re
 import subprocess
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from sharpfmu.master.build import build_case
-from sharpfmu.master.simulate import CoupledSystem
+from sharpfmu.master.cosim.system import CoupledSystem
 
 ROOT = Path(__file__).resolve().parents[2]
 STEPS = 6

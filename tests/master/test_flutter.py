@@ -1,4 +1,4 @@
-"""Linear aeroelastic system and flutter (sharpfmu.master.linear): the monolithic step satisfies the beam's
+"""Linear aeroelastic system and flutter (sharpfmu.master.analyses.linear): the monolithic step satisfies the beam's
 and the UVLM's equations, the structure's modes in still air, the Goland flutter point against
 Table 3 of the SHARP paper, the flutter study and CLI."""
 from pathlib import Path
@@ -12,9 +12,10 @@ from sharpfmu.beam.linear import to_continuous
 from sharpfmu.beam.modal import modal_analysis
 from sharpfmu.beam.state import BeamState
 from sharpfmu.master.case import CaseError, load_case
-from sharpfmu.master.linear.build import clamped_reference, flight_params, linearise
-from sharpfmu.master.linear.flutter import flutter_search, modes
-from sharpfmu.master.results import read_table
+from sharpfmu.master.analyses.linear.build import clamped_reference, flight_params, linearise
+from sharpfmu.master.analyses.linear.flutter import flutter_search
+from sharpfmu.master.analyses.linear.modes import modes
+from sharpfmu.master.output.results import read_table
 
 ROOT = Path(__file__).resolve().parents[2]
 GOLAND = load_case(ROOT / "cases" / "goland.toml")
@@ -136,7 +137,7 @@ def test_attitude_enters_as_the_turned_wind():
     from sharpfmu.common.rotations import crv_to_rotation, rotation_to_quat
     from sharpfmu.uvlm import UVLM, UVLMInputs
     from sharpfmu.uvlm.linear import LinearUVLM
-    from sharpfmu.master.linear.system import attitude_wind
+    from sharpfmu.master.analyses.linear.system import attitude_wind
     params, dt = flight_params(GOLAND, None, None, np.radians(3.0))
     at_rest = UVLMInputs.at_rest(params)
     lin = LinearUVLM(params, at_rest, dt)

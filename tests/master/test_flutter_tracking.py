@@ -1,4 +1,4 @@
-"""Wake-eliminated eigenproblem and mode tracking (sharpfmu.master.linear.tracking) on a coarse clamped
+"""Wake-eliminated eigenproblem and mode tracking (sharpfmu.master.analyses.linear.tracking) on a coarse clamped
 Goland wing (8 elements, M = 4, 20 wake rows: 400 states): T(lambda) is singular exactly at the
 eigenvalues of A, Newton reproduces the dense eigenpairs, and the tracked flutter search equals
 the ARPACK one."""
@@ -7,12 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import sharpfmu.master.linear.tracking as tracking
+import sharpfmu.master.analyses.linear.tracking as tracking
 from sharpfmu.uvlm.solver import _BLAS
 from sharpfmu.master.case import CaseError, load_case
-from sharpfmu.master.linear.build import undeformed_model_at
-from sharpfmu.master.linear.flutter import flutter_search, modes
-from sharpfmu.master.linear.tracking import ModeTracker, ReducedProblem, delay_line
+from sharpfmu.master.analyses.linear.build import undeformed_model_at
+from sharpfmu.master.analyses.linear.flutter import flutter_search
+from sharpfmu.master.analyses.linear.modes import modes
+from sharpfmu.master.analyses.linear.tracking import ModeTracker, ReducedProblem, delay_line
 from coarse_cases import COARSE_HALE
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -205,7 +206,7 @@ def test_flutter_method_key_is_validated(tmp_path):
 def test_free_flying_aircraft_with_several_surfaces(tmp_path):
     """The coarse free-flying HALE (three lattices: wing, tail, fin; rigid-body states, the attitude
     wind; 455 states, T of 278): Newton from ARPACK's modes reaches A's dense eigenvalues."""
-    from sharpfmu.master.linear.aircraft import aircraft_model, undeformed_reference
+    from sharpfmu.master.analyses.linear.aircraft import aircraft_model, undeformed_reference
     path = tmp_path / "coarse_hale.toml"
     path.write_text(COARSE_HALE)
     case = load_case(path)

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sharpfmu.master.linear.aircraft import flight_modes, phugoid_lanchester
+from sharpfmu.master.analyses.linear.aircraft import flight_modes, phugoid_lanchester
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "bench"))

@@ -1,4 +1,4 @@
-"""Linear stability of the free-flying HALE (sharpfmu.master.linear.aircraft, Sec. V.C, Figure 10):
+"""Linear stability of the free-flying HALE (sharpfmu.master.analyses.linear.aircraft, Sec. V.C, Figure 10):
 rigid-body modes about the trim, phugoid, stiff references, linear vs nonlinear trim, Figure 10 at sigma = 0.3 (slow), bad input."""
 from pathlib import Path
 
@@ -7,9 +7,10 @@ import pytest
 
 from sharpfmu.beam.linear import LinearBeam
 from sharpfmu.master.case import load_case
-from sharpfmu.master.linear.aircraft import (Aircraft, aircraft_model, case_at, flight_modes, phugoid_lanchester, reference,
+from sharpfmu.master.analyses.linear.aircraft import (Aircraft, aircraft_model, case_at, flight_modes, phugoid_lanchester, reference,
                                     rigid_fraction)
-from sharpfmu.master.linear.flutter import flutter_search, modes
+from sharpfmu.master.analyses.linear.flutter import flutter_search
+from sharpfmu.master.analyses.linear.modes import modes
 
 ROOT = Path(__file__).resolve().parents[2]
 HALE = load_case(ROOT / "cases" / "hale.toml")
@@ -132,7 +133,7 @@ def test_phugoid_of_the_nonlinear_rigid_aircraft_is_the_linear_one(tmp_path):
     5 s); the linear model's (sigma = 1e-5, docs/hale-stability.md) is -0.0088 +- 0.4159 i."""
     from scipy.optimize import curve_fit
 
-    from sharpfmu.master.results import read_table
+    from sharpfmu.master.output.results import read_table
     from sharpfmu.master.run import run_case
     case = tmp_path / "rigid40.toml"
     case.write_text(f'[case]\nbase = "{(ROOT / "cases" / "hale_doublet_rigid.toml").as_posix()}"\nname = "rigid40"\n'

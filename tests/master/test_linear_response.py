@@ -1,4 +1,4 @@
-"""sharpfmu.master.linear.response: time response of the coupled linear system (Sec. IV.C, Eq. 41).
+"""sharpfmu.master.analyses.linear.response: time response of the coupled linear system (Sec. IV.C, Eq. 41).
 
 Fast: the loads output closes the structural step exactly, the gust input is the nonlinear
 UVLM's panel average on the reference lattice, the table carries units, and the Goland
@@ -16,10 +16,11 @@ from sharpfmu.flightdyn.schedules import KINDS, Commands
 from sharpfmu.uvlm import Gust
 from sharpfmu.uvlm.gust import gust_panel_velocity_G
 from sharpfmu.master.case import load_case
-from sharpfmu.master.linear.build import clamped_reference, flight_params, linearise
-from sharpfmu.master.linear.flutter import flutter_search, modes
-from sharpfmu.master.linear.response import OutputMap, envelope_rate, input_history, respond
-from sharpfmu.master.results import read_table
+from sharpfmu.master.analyses.linear.build import clamped_reference, flight_params, linearise
+from sharpfmu.master.analyses.linear.flutter import flutter_search
+from sharpfmu.master.analyses.linear.modes import modes
+from sharpfmu.master.analyses.linear.response import OutputMap, envelope_rate, input_history, respond
+from sharpfmu.master.output.results import read_table
 
 ROOT = Path(__file__).resolve().parents[2]
 GOLAND, WING_TAIL = ROOT / "cases" / "goland.toml", ROOT / "cases" / "wing_tail.toml"
@@ -135,7 +136,7 @@ def test_elevator_moves_the_linear_wing_tail():
 # -- slow: the FMUs co-simulated -------------------------------------------------------------
 def cosimulate(fmus, start, dt, n_steps, tol=1e-10):
     """Beam R_a, Psi and uvlm F_a (n_steps + 1, n, 3) of the strongly coupled FMUs."""
-    from sharpfmu.master.simulate import CoupledSystem
+    from sharpfmu.master.cosim.system import CoupledSystem
     with CoupledSystem({u: fmus[u] for u in ("beam", "uvlm")}, "strong", start=start, tol=tol, max_passes=40) as s:
         rows = []
         for k in range(n_steps + 1):

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from sharpfmu.master.case import load_case
-from sharpfmu.master.linear.build import clamped_reference, flight_params, linearise, undeformed_model_at
-from sharpfmu.master.linear.flutter import flutter_search
+from sharpfmu.master.analyses.linear.build import clamped_reference, flight_params, linearise, undeformed_model_at
+from sharpfmu.master.analyses.linear.flutter import flutter_search
 
 ROOT = Path(__file__).resolve().parents[2]
 RHO = 0.0889                        # kg/m^3, 20 km (Patil et al.)

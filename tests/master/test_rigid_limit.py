@@ -14,10 +14,10 @@ from sharpfmu.beam.model import BeamModel, LumpedMass, section_mass_matrix, sect
 from sharpfmu.beam.state import BeamState, FrameState
 from sharpfmu.common.rotations import quat_to_rotation
 from sharpfmu.master.case import load_case
-from sharpfmu.master.mass_properties import mass_properties, write_rigid_case
-from sharpfmu.master.results import read_table
-from sharpfmu.master.simulate import simulate
-from sharpfmu.master.trim import TrimProblem, TrimSettings, trim
+from sharpfmu.master.analyses.mass_properties import mass_properties, write_rigid_case
+from sharpfmu.master.output.results import read_table
+from sharpfmu.master.studies.simulate import simulate
+from sharpfmu.master.analyses.trim import TrimProblem, TrimSettings, trim
 
 ROOT = Path(__file__).resolve().parents[2]
 HALE = ROOT / "cases" / "hale.toml"

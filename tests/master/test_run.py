@@ -11,9 +11,10 @@ from sharpfmu.beam.modal import modal_analysis
 from sharpfmu.beam.solver import BeamSolver, NewmarkSettings, NewtonSettings
 from sharpfmu.beam.state import BeamState
 from sharpfmu.master.case import load_case
-from sharpfmu.master.results import column_names, read_table
+from sharpfmu.master.output.results import column_names, read_table
 from sharpfmu.master.run import run_case
 from sharpfmu.master.studies import dynamic
+from sharpfmu.master.studies.context import RunError
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 
@@ -136,3 +137,23 @@ def test_hdf5_history_equals_csv(api_run):
         for name, unit, size in dynamic.COLUMNS:
             assert f[name].attrs["unit"] == unit == units[name]
             np.testing.assert_array_equal(f[name][:].reshape(len(h["t"]), size), h[name].reshape(-1, size))
+
+
+def test_each_study_returns_its_frozen_result_and_the_static_state_is_handed_on(tmp_path):
+    """static -> modal about the static state: the runner hands the static result to the modal study
+    (its mode shapes are about the static R_a); without 'static' first the modal study refuses."""
+    import dataclasses
+    path = tmp_path / "about_static.toml"
+    path.write_text((CASES / "cantilever.toml").read_text().replace(
+        'modal = { n_modes = 6 }', 'modal = { n_modes = 6, about = "static" }'))
+    result = run_case(path, tmp_path / "out", plots=False)
+    static, modal = result.results["static"], result.results["modal"]
+    table, _ = read_table(static.files["static"])
+    np.testing.assert_array_equal(table["R_a"], static.state.R_a)
+    np.testing.assert_array_equal(np.load(modal.files["modal_shapes"])["R_a"], static.state.R_a)
+    assert np.abs(static.state.R_a - load_case(path).beam_model().R0_a).max() > 1e-6  # a deformed state
+    assert result.files == {**static.files, **modal.files}
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        static.state = None
+    with pytest.raises(RunError, match="about = 'static' needs 'static' before 'modal'"):
+        run_case(path, tmp_path / "again", plots=False, kinds=("modal",))

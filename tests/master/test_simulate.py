@@ -1,4 +1,4 @@
-"""sharpfmu.master.simulate: the case's FMUs coupled in the time domain. wing_tail (clamped): strong
+"""sharpfmu.master.studies.simulate and cosim: the case's FMUs coupled in the time domain. wing_tail (clamped): strong
 coupling converges in a few passes; the loose (Jacobi) error against the strong-coupled
 solution at the same dt shrinks at first order; results written row by row, kept on a
 failure. HALE free flight: a short run stays finite."""
@@ -10,9 +10,10 @@ import pytest
 
 from sharpfmu.master.build import build_case
 from sharpfmu.master.case import load_case
-from sharpfmu.master.results import read_table
-from sharpfmu.master.simulate import CoupledSystem, simulate
-from sharpfmu.master.studies.common import RunError
+from sharpfmu.master.output.results import read_table
+from sharpfmu.master.cosim.system import CoupledSystem
+from sharpfmu.master.studies.simulate import simulate
+from sharpfmu.master.studies.context import RunError
 
 ROOT = Path(__file__).resolve().parents[2]
 WING_TAIL, HALE = ROOT / "cases" / "wing_tail.toml", ROOT / "cases" / "hale.toml"
@@ -102,8 +103,8 @@ def test_trim_solution_becomes_start_values():
     """Level flight as trimmed: frame a pitched by alpha (the free-flying beam's quat_0), the
     free stream horizontal (uvlm alpha = 0), the uvlm steady; the trim's state -> R_a_0, Psi_0."""
     from sharpfmu.master.case import load_case
-    from sharpfmu.master.simulate import start_values
-    from sharpfmu.master.trim import pitch_quat
+    from sharpfmu.master.cosim.start import start_values
+    from sharpfmu.master.analyses.trim import pitch_quat
     case = load_case(HALE)
     trim = {"alpha": 0.07, "delta_elevator": -0.05, "thrust": [10.0, 11.0], "residual": 1e-9}
     v = start_values(case, ("uvlm", "beam", "flightdyn"), trim, start={"beam": {"sigma": 0.5}})
@@ -139,7 +140,7 @@ def test_flightdyn_steps_first_and_its_commands_arrive_in_the_same_step(hale):
 @pytest.fixture(scope="module")
 def hale_rigid(tmp_path_factory):
     """The rigid HALE (generated case file) and its built FMUs."""
-    from sharpfmu.master.mass_properties import write_rigid_case
+    from sharpfmu.master.analyses.mass_properties import write_rigid_case
     out = tmp_path_factory.mktemp("hale_rigid")
     path = write_rigid_case(HALE, out / "hale_rigid.toml")
     return path, build_case(path, out / "fmus")
@@ -151,7 +152,7 @@ def test_rigid_case_builds_no_beam_and_a_beam_would_collide(hale_rigid, hale):
     with pytest.raises(ValueError, match="output of both"):
         CoupledSystem({"beam": hale["beam"], "uvlm": built["uvlm"], "flightdyn": built["flightdyn"]})
     from sharpfmu.master.case import load_case
-    from sharpfmu.master.simulate import start_values
+    from sharpfmu.master.cosim.start import start_values
     v = start_values(load_case(path), ("flightdyn", "uvlm"), {"alpha": 0.1, "delta_elevator": -0.3, "thrust": [4, 4]})
     assert v["flightdyn"]["attitude_0[2]"] == 0.1 and v["uvlm"]["alpha"] == 0.0
 
@@ -161,8 +162,8 @@ def test_trimmed_start_stays_in_level_flight(hale, tmp_path):
     steady loads balance it; 10 steps (0.2 s) later v_G,z and omega_G,y are small (measured
     1.7e-3 m/s and 6.7e-4 rad/s at sigma = 1e-5 over 2 s; the doublet gives 0.5 m/s, 0.07 rad/s)."""
     from sharpfmu.master.case import load_case
-    from sharpfmu.master.results import read_table
-    from sharpfmu.master.trim import TrimProblem, TrimSettings, trim
+    from sharpfmu.master.output.results import read_table
+    from sharpfmu.master.analyses.trim import TrimProblem, TrimSettings, trim
     from sharpfmu.common.rotations import quat_to_rotation
     sigma = 0.2
     result = trim(TrimProblem(load_case(HALE), sigma, TrimSettings(tolerance=1e-7)))

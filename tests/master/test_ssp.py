@@ -1,5 +1,5 @@
-"""sharpfmu.master.ssp: the SSP file of a case run in libcosim (its own master) agrees with
-sharpfmu.master.simulate in Jacobi mode (no predictor); libcosim reads the beam's initial outputs
+"""sharpfmu.master.cosim.ssp: the SSP file of a case run in libcosim (its own master) agrees with
+sharpfmu.master.cosim.system in Jacobi mode (no predictor); libcosim reads the beam's initial outputs
 in initialization mode (the FMI base publishes them there)."""
 import json
 from pathlib import Path
@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from sharpfmu.master.build import build_case
-from sharpfmu.master.simulate import CoupledSystem
-from sharpfmu.master.ssp import SSD, step_size
+from sharpfmu.master.cosim.system import CoupledSystem
+from sharpfmu.master.cosim.ssp import SSD, step_size
 
 ROOT = Path(__file__).resolve().parents[2]
 STEPS = 5

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from sharpfmu.master.case import Case, CaseError, load_case
-from sharpfmu.master.results import read_table
+from sharpfmu.master.output.results import read_table
 from sharpfmu.master.run import run_case
 from sharpfmu.master.sweep import Dask, Grid, Processes, Serial, make_executor, run_sweep
 from sweep_points import bad_result, crash, interrupted, toy

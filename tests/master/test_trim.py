@@ -1,4 +1,4 @@
-"""Trim of the free-flying HALE (sharpfmu.master.trim): equilibrium, linear vs nonlinear, no-trim message, CLI."""
+"""Trim of the free-flying HALE (sharpfmu.master.analyses.trim): equilibrium, linear vs nonlinear, no-trim message, CLI."""
 import json
 import subprocess
 import sys
@@ -10,8 +10,8 @@ import pytest
 
 from sharpfmu.master.case import load_case
 from sharpfmu.master.studies.trim import sweep
-from sharpfmu.master.simulate import start_values
-from sharpfmu.master.trim import TrimError, TrimProblem, TrimSettings, trim
+from sharpfmu.master.cosim.start import start_values
+from sharpfmu.master.analyses.trim import TrimError, TrimProblem, TrimSettings, trim
 
 ROOT = Path(__file__).resolve().parents[2]
 HALE = load_case(ROOT / "cases" / "hale.toml")
@@ -111,7 +111,7 @@ def test_newton_and_fixed_point_trims_agree(flexible):
 
 @pytest.mark.slow
 def test_newton_trims_the_linear_hale_near_divergence():
-    """sigma = 0.5, 51.84 m/s = 0.92 V_D (V_D = 56.08 m/s, sharpfmu.master.aeroelastic.divergence of the HALE
+    """sigma = 0.5, 51.84 m/s = 0.92 V_D (V_D = 56.08 m/s, sharpfmu.master.analyses.aeroelastic.divergence of the HALE
     clamped at the wing root) from the 43.2 m/s trim: the fixed point stalls (load residual 1.7e-3
     after 50 iterations), Newton trims; past V_D the trim Newton finds is refused."""
     fast = replace(HALE, aero=replace(HALE.aero, V_inf=43.2))

@@ -327,7 +327,7 @@ def test_at_flight_equals_a_model_built_at_that_speed():
     scale (V, rho V^2); every matrix equals that of a model built at (V, rho) to round-off
     (Goland lattice at alpha = 3 deg, 150 -> 190 m/s, rho 1.02 -> 0.9)."""
     from sharpfmu.master.case import load_case
-    from sharpfmu.master.linear.build import flight_params
+    from sharpfmu.master.analyses.linear.build import flight_params
     case = load_case(Path(__file__).resolve().parents[2] / "cases" / "goland.toml")
     p0, dt0 = flight_params(case, 150.0, 1.02, np.radians(3.0))
     p1, dt1 = flight_params(case, 190.0, 0.9, np.radians(3.0))

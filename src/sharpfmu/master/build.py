@@ -1,5 +1,5 @@
 """Build the FMUs of a case: ``build_case(case_path, out_dir)`` writes out_dir/<unit>.fmu and
-out_dir/<case name>.ssp wiring them (sharpfmu.master.ssp).
+out_dir/<case name>.ssp wiring them (sharpfmu.master.cosim.ssp).
 
 Each unit is one entry of ``UNITS`` (name -> builder); a builder writes its model data
 into a folder and returns (slave class, resource files). The FMU's model name, which
@@ -18,7 +18,7 @@ from sharpfmu.flightdyn import fmu as flightdyn_fmu
 from sharpfmu.common.fmi import build_fmu
 from sharpfmu.master.case import load_case
 from sharpfmu.master.case.case import write_document
-from sharpfmu.master.ssp import write_ssp
+from sharpfmu.master.cosim.ssp import write_ssp
 
 
 def _beam(case, case_path, data_dir, tip=None):

@@ -4,7 +4,8 @@ import sys
 from pathlib import Path
 
 from sharpfmu.master.case import CaseError
-from sharpfmu.master.studies.common import RunError
+from sharpfmu.master.settings import SimulateSettings
+from sharpfmu.master.studies.context import RunError
 
 
 def _build(args):
@@ -17,7 +18,8 @@ def _build_arguments(p):
     p.add_argument("case", help="case file (TOML, see docs/case-file.md)")
     p.add_argument("--out", required=True, help="folder the FMUs are written to (created if missing)")
     p.add_argument("--tip", default=None,
-                   help="node reference whose position the beam FMU outputs as R_tip (default: the last node)")
+                   help="node reference whose position the beam FMU outputs as R_tip (default: the node of the first "
+                   "load, else the last node)")
 
 
 def _run(args):
@@ -47,7 +49,7 @@ def _run_arguments(p):
 
 def _simulate(args):
     import json
-    from sharpfmu.master.simulate import simulate
+    from sharpfmu.master.studies.simulate import simulate
     trim = json.loads(Path(args.trim).read_text()) if args.trim else None
     sigma = args.sigma if args.sigma is not None else (trim or {}).get("sigma")
     start = {"beam": {"sigma": sigma}} if sigma is not None else None
@@ -67,16 +69,19 @@ def _simulate_arguments(p):
     p.add_argument("case", help="case file (TOML, see docs/case-file.md)")
     p.add_argument("--out", default=None, help="results folder (created if missing; default results/CASE)")
     p.add_argument("--fmus", default=None, help="folder of the built FMUs, reused or built (default OUT/fmus)")
-    p.add_argument("--scheme", default="gauss-seidel", choices=list(SCHEMES), help="coupling scheme")
+    p.add_argument("--scheme", default=SimulateSettings.scheme, choices=list(SCHEMES), help="coupling scheme")
     p.add_argument("--dt", type=float, default=None, help="communication (= Newmark) step [s] (default: the case's)")
     p.add_argument("--t-end", type=float, default=None, help="end time [s] (default: the case's)")
     p.add_argument("--trim", default=None, help="JSON file of a trim (sharpfmu trim --out): alpha, delta_NAME, thrust, "
                    "the deformed state R_a, Psi and its sigma (unless --sigma)")
     p.add_argument("--sigma", type=float, default=None, help="stiffness scale (default: the case's)")
-    p.add_argument("--tol", type=float, default=1e-6, help="strong coupling: relative load residual tolerance")
-    p.add_argument("--max-passes", type=int, default=20, help="strong coupling: passes per step at most")
+    p.add_argument("--tol", type=float, default=SimulateSettings.tolerance,
+                   help="strong coupling: relative load residual tolerance")
+    p.add_argument("--max-passes", type=int, default=SimulateSettings.max_passes,
+                   help="strong coupling: passes per step at most")
     p.add_argument("--no-predictor", action="store_true", help="send the structure at t, not x + dt x_dot")
-    p.add_argument("--vtk-every", type=int, default=0, help="ParaView files of the beam every N steps (0: none)")
+    p.add_argument("--vtk-every", type=int, default=SimulateSettings.vtk_every,
+                   help="ParaView files of the beam, lattice and wake every N steps (0: none)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--no-plots", action="store_true", help="write result files only")
 
@@ -85,7 +90,7 @@ def _trim(args):
     import json
     import numpy as np
     from sharpfmu.master.case import load_case
-    from sharpfmu.master.trim import TrimError, TrimProblem, trim
+    from sharpfmu.master.analyses.trim import TrimError, TrimProblem, trim
     case = load_case(args.case)
     try:
         res = trim(TrimProblem(case, args.sigma, case.study.trim, case.study.static_aeroelastic), args.linear)
@@ -96,7 +101,7 @@ def _trim(args):
           f"T = {res.T:.4f} N per engine, z_tip / B = {res.z_tip / res.B:.4f}, CL = {res.CL:.4f}, "
           f"L / W = {res.lift / res.weight:.4f}")
     if args.out:
-        from sharpfmu.master.simulate import trim_start
+        from sharpfmu.master.cosim.start import trim_start
         values = {k: np.asarray(v).tolist() for k, v in trim_start(res).items()}
         values["sigma"] = case.structure.stiffness_scale if args.sigma is None else args.sigma
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -1,51 +1,50 @@
 """``sharpfmu run``: the studies of a case's ``study.run`` list, in order, results to a folder.
 
-``run_case(path, out)`` loads the case and runs each study kind through ``STUDIES``;
-a later study starts from what an earlier one left in the ``Run`` (the static state
-for modal ``about = "static"`` and for the dynamics of a clamped case).
+``run_case(path, out)`` loads the case and runs each study kind through ``STUDIES``, each
+``run(context, ...)`` returning its frozen result; a later study is handed the earlier results
+it starts from explicitly: the static state (of a static or static_aeroelastic study) for modal
+``about = "static"`` and for the dynamics of a clamped case (``FROM_STATIC``).
 """
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from sharpfmu.master.case import load_case
+from sharpfmu.master.settings import tip_node
 from sharpfmu.master.studies import dynamic, flutter, modal, simulate, static, static_aeroelastic, trim
-from sharpfmu.master.studies.common import Run, RunError
+from sharpfmu.master.studies.context import RunContext, RunError, RunOptions
 
-# study kind -> function(run: Run) that runs it and adds its files to run.files
+# study kind -> run(context, ...) -> its result (with the files written, ``files``)
 STUDIES = {"static": static.run, "modal": modal.run, "dynamic": dynamic.run, "simulate": simulate.run,
            "static_aeroelastic": static_aeroelastic.run, "trim": trim.run, "flutter": flutter.run}
+STATIC = ("static", "static_aeroelastic")  # kinds whose result holds a static state
+FROM_STATIC = ("modal", "dynamic")         # kinds given the latest of those as ``static``
 
 
-@dataclass
+@dataclass(frozen=True)
 class RunResult:
-    """What a run produced: ``run`` (states, modes, files by name) and wall time [s] per study."""
-    run: Run
+    """What a run produced: the ``context``, each study's result {kind: result} and wall time
+    [s] per study {kind: s}."""
+    context: RunContext
+    results: dict = field(default_factory=dict)
     wall_time: dict = field(default_factory=dict)
 
     @property
-    def files(self):
-        return self.run.files
-
-
-def tip_node(case, tip=None):
-    """Node whose position is recorded as R_tip: ``tip`` (a node reference), else the node
-    of the first load in the case, else the last node."""
-    if tip is not None:
-        return case.node(tip)
-    return case.loads[0].node if case.loads else case.structure.n_nodes - 1
+    def files(self) -> dict:
+        """{label: Path} of every file written, in the order of the studies."""
+        return {label: path for result in self.results.values() for label, path in result.files.items()}
 
 
 def run_case(path, out, sigma=None, tip=None, t_end=None, quiet=True, plots=True, workers=None, scheduler=None,
-             kinds=None):
+             kinds=None) -> RunResult:
     """Run the study of the case file ``path``; results, plots in folder ``out`` (created).
 
-    ``sigma``: stiffness scale (default: the case's); ``tip``: node reference for R_tip;
-    ``t_end`` [s]: overrides study.dynamic.t_end; ``quiet``: no progress bar; ``workers``
-    (local processes), ``scheduler`` (dask address): where sweep points run, overriding
-    study.workers and study.scheduler; ``kinds``: the study kinds to run (default study.run).
-    Raises CaseError (bad case) or RunError (bad option,
-    a study failed; its files so far are kept).
+    ``sigma``: stiffness scale (default: the case's); ``tip``: node reference for R_tip
+    (sharpfmu.master.settings.tip_node); ``t_end`` [s]: overrides study.dynamic.t_end; ``quiet``:
+    no progress bar; ``workers`` (local processes), ``scheduler`` (dask address): where sweep
+    points run, overriding study.workers and study.scheduler; ``kinds``: the study kinds to run
+    (default study.run). Raises CaseError (bad case) or RunError (bad option, a study failed;
+    its files so far are kept).
     """
     case = load_case(path)
     kinds = case.study.run if kinds is None else tuple(kinds)
@@ -57,12 +56,16 @@ def run_case(path, out, sigma=None, tip=None, t_end=None, quiet=True, plots=True
         raise RunError("scheduler: expected a dask scheduler address such as 'tcp://host:8786', got ''")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    r = Run(case=case, out=out, sigma=sigma, tip=tip_node(case, tip), t_end=t_end, quiet=quiet, plots=plots,
-            workers=case.study.workers if workers is None else workers,
-            scheduler=case.study.scheduler if scheduler is None else scheduler)
-    result = RunResult(r)
+    options = RunOptions(sigma=sigma, tip=tip_node(case, tip), t_end=t_end, quiet=quiet, plots=plots,
+                         workers=case.study.workers if workers is None else workers,
+                         scheduler=case.study.scheduler if scheduler is None else scheduler)
+    result = RunResult(RunContext(case, out, options))
+    static_result = None
     for kind in kinds:
         t0 = time.perf_counter()
-        STUDIES[kind](r)
+        earlier = {"static": static_result} if kind in FROM_STATIC else {}
+        result.results[kind] = STUDIES[kind](result.context, **earlier)
+        if kind in STATIC:
+            static_result = result.results[kind]
         result.wall_time[kind] = time.perf_counter() - t0
     return result

@@ -5,11 +5,8 @@ import numpy as np
 
 from sharpfmu.beam.dynamic import NewmarkSettings
 from sharpfmu.beam.static import NewtonSettings
-from sharpfmu.master.aeroelastic import AeroelasticSettings
 from sharpfmu.master.case.reader import CaseError
-from sharpfmu.master.linear.aircraft import VARIANTS
-from sharpfmu.master.linear.flutter import FlutterSettings
-from sharpfmu.master.trim import TrimSettings
+from sharpfmu.master.settings import VARIANTS, AeroelasticSettings, FlutterSettings, SimulateSettings, TrimSettings
 
 
 @dataclass(frozen=True)
@@ -75,41 +72,9 @@ class DynamicSettings:
                    output_every=t.integer("output_every", cls.output_every, minimum=1))
 
 
-SCHEME_NAMES = ("jacobi", "gauss-seidel", "strong")  # sharpfmu.master.cosim.SCHEMES
-SIMULATE_STARTS = ("rest", "trim", "linear_trim")
-
-
-@dataclass(frozen=True)
-class SimulateSettings:
-    """Coupled time-domain run of the case's FMUs (sharpfmu.master.simulate): coupling ``scheme``, step
-    ``dt`` and ``t_end`` [s] (None: those of [study.dynamic], dt else the aero step), strong
-    coupling to a relative load residual ``tolerance`` within ``max_passes``, the structural
-    ``predictor``, ParaView files every ``vtk_every`` steps (0: none); ``start``: from rest,
-    or trimmed first (``"trim"``: nonlinear, ``"linear_trim"``: linear; [study.trim] settings)
-    in level flight at the run's sigma."""
-    scheme: str = "gauss-seidel"
-    dt: float | None = None
-    t_end: float | None = None
-    tolerance: float = 1e-6
-    max_passes: int = 20
-    predictor: bool = True
-    vtk_every: int = 0
-    start: str = "rest"
-
-    @classmethod
-    def from_table(cls, t):
-        optional = {k: t.real(k, positive=True, unit="s") if t.has(k) else None for k in ("dt", "t_end")}
-        return cls(scheme=t.string("scheme", cls.scheme, choices=SCHEME_NAMES), **optional,
-                   tolerance=t.real("tolerance", cls.tolerance, positive=True),
-                   max_passes=t.integer("max_passes", cls.max_passes, minimum=1),
-                   predictor=t.boolean("predictor", cls.predictor),
-                   vtk_every=t.integer("vtk_every", cls.vtk_every, minimum=0),
-                   start=t.string("start", cls.start, choices=SIMULATE_STARTS))
-
-
 FREE_FLIGHT_KEYS = ("variants", "sigma", "flight_mode_speed")  # [study.flutter] of a free-flying case only
 CLAMPED_KEYS = ("rho", "alpha", "reference")                   # of a clamped case only
-RANKINGS = ("LR", "LM")                                        # sharpfmu.master.linear.flutter.modes(which=...)
+RANKINGS = ("LR", "LM")                                        # sharpfmu.master.analyses.linear.modes.modes(which=...)
 FREE_NEWMARK_ALPHA = 0.02  # the stiff members' modes leave |lambda| = 1, so ARPACK can rank by |lambda|
 
 
@@ -117,7 +82,7 @@ FREE_NEWMARK_ALPHA = 0.02  # the stiff members' modes leave |lambda| = 1, so ARP
 class FlutterStudySettings(FlutterSettings):
     """``[study.flutter]``: the FlutterSettings of the search and its eigenvalues (Newmark damping
     ``newmark_alpha``, None: [study.dynamic] alpha, else 0; ranking ``which``) and, for a
-    free-flying case (sharpfmu.master.linear.aircraft, Figure 10), the (``sigma``, ``variants``) sweep
+    free-flying case (sharpfmu.master.analyses.linear.aircraft, Figure 10), the (``sigma``, ``variants``) sweep
     (empty sigma: the run's) and ``flight_mode_speed`` [m/s]: ParaView files of the flight
     modes there (None: none)."""
     variants: tuple = VARIANTS

@@ -1,7 +1,21 @@
-"""Connections between units: outputs of one copied to inputs of another each step."""
+"""Links between units, port by port: the outputs of one copied to the inputs of another each step.
+
+The exchanged quantities are the ports of ``sharpfmu.common.ports`` (``ports.EXCHANGED`` and a
+``ports.control(name)`` per control surface). A unit declares a port by declaring all of its
+variables (``R_a[1,1]`` ... ``R_a[n,3]``); ``port_connections`` links each port that one unit
+outputs and another inputs, and refuses a port declared only in part or with other sizes.
+A unit is anything with ``name`` and ``names(causality)`` (a ``Unit``, an FMU's model description).
+"""
 from dataclasses import dataclass, field
+import re
 
 import numpy as np
+
+from sharpfmu.common import ports
+
+_NAME = re.compile(r"^(?P<base>[^\[]+)(\[(?P<index>\d+(,\d+)*)\])?$")
+_CONTROL = re.compile(r"^delta_[A-Za-z_]\w*$")  # ports.control(name).name
+_EXCHANGED = {p.name: p for p in ports.EXCHANGED}
 
 
 @dataclass(eq=False)
@@ -32,22 +46,67 @@ class Link:
         self.write(self.read())
 
 
-def connections(units):
-    """(src, dst, names) for every output of a unit that is an input of another unit with the
-    same name (sharpfmu's FMUs name the quantities they exchange alike: R_a[3,2], F_a[5,3], ...);
-    a unit is anything with ``name`` and ``names(causality)``."""
+def declared_ports(unit, causality) -> dict:
+    """{port: its variable names} of the exchanged ports the unit declares with ``causality``
+    ('input' or 'output'); ValueError naming the unit and the port when only some of a port's
+    variables are there."""
+    found = {}
+    for n in unit.names(causality):
+        m = _NAME.match(n)
+        base = m["base"]
+        control = m["index"] is None and _CONTROL.match(base)  # a scalar delta_NAME
+        port = _EXCHANGED.get(base) or (ports.control(base[len("delta_"):]) if control else None)
+        if port is not None:
+            found.setdefault(port, []).append(tuple(int(i) for i in m["index"].split(",")) if m["index"] else ())
+    declared = {}
+    for port, indices in found.items():
+        if any(len(i) != len(port.shape) for i in indices):
+            raise ValueError(f"{unit.name}: {causality} port {port.name} of shape {port.shape} is declared with "
+                             f"other than {len(port.shape)} indices per variable")
+        sizes = {d: max(i[k] for i in indices) for k, d in enumerate(port.shape) if isinstance(d, str)}
+        names = port.names(**sizes)
+        have = _names(port, indices)
+        missing, extra = [n for n in names if n not in have], [n for n in have if n not in names]
+        if missing or extra:
+            raise ValueError(f"{unit.name}: {causality} port {port.name} of shape {port.sized(**sizes)} declared in "
+                             f"part ({_some('missing', missing)}{_some('not of the port', extra)}); a unit declares "
+                             "every variable of a port or none")
+        declared[port] = names
+    return declared
+
+
+def _some(label, names):
+    return f"{label} {', '.join(names[:3])}{' ...' if len(names) > 3 else ''}; " if names else ""
+
+
+def _names(port, indices):
+    """FMI names of a port's variables at 1-based ``indices``."""
+    return [f"{port.name}[{','.join(map(str, i))}]" if i else port.name for i in indices]
+
+
+def port_connections(units) -> list:
+    """(src, dst, names) for every pair of units where ``src`` outputs and ``dst`` inputs the same
+    ports, ``names`` the variables of those ports in the order ``dst`` declares its inputs;
+    ValueError when the two declare a port with different sizes (e.g. other node counts)."""
     found = []
+    outputs = {u.name: declared_ports(u, "output") for u in units}
+    inputs = {u.name: declared_ports(u, "input") for u in units}
     for src in units:
-        outputs = set(src.names("output"))
         for dst in units:
             if dst is src:
                 continue
-            shared = tuple(n for n in dst.names("input") if n in outputs)
-            if shared:
-                found.append((src, dst, shared))
+            shared = set()
+            for port in outputs[src.name].keys() & inputs[dst.name].keys():
+                if outputs[src.name][port] != inputs[dst.name][port]:
+                    raise ValueError(f"port {port.name}: {src.name} outputs {len(outputs[src.name][port])} variables, "
+                                     f"{dst.name} inputs {len(inputs[dst.name][port])} (built for different models?)")
+                shared.update(outputs[src.name][port])
+            names = tuple(n for n in dst.names("input") if n in shared)
+            if names:
+                found.append((src, dst, names))
     return found
 
 
-def links_by_name(units):
-    """Links of ``connections(units)``."""
-    return [Link(src, dst, names, names) for src, dst, names in connections(units)]
+def port_links(units) -> list:
+    """Links of ``port_connections(units)``."""
+    return [Link(src, dst, names, names) for src, dst, names in port_connections(units)]

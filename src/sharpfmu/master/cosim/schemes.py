@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sharpfmu.master.settings import SimulateSettings
+
 
 @dataclass(frozen=True)
 class StepReport:
@@ -27,8 +29,8 @@ class StepReport:
 
 
 class LinearPredictor:
-    """Extrapolate the outputs of ``link`` to t + dt with their rates: for each pair
-    ``(value_prefix, rate_prefix)`` (e.g. ("R_a", "R_a_dot")), ``R_a[i,j] + dt R_a_dot[i,j]``."""
+    """Extrapolate the outputs of ``link`` to t + dt with their rates: for each pair of ports
+    ``(value, rate)`` (sharpfmu.common.ports, e.g. (R_a, R_a_dot)), ``R_a[i,j] + dt R_a_dot[i,j]``."""
 
     def __init__(self, link, pairs):
         self.link = link
@@ -36,9 +38,9 @@ class LinearPredictor:
         idx, rates = [], []
         for value, rate in pairs:
             for k, n in enumerate(names):
-                if n.startswith(value + "["):
+                if n.startswith(value.name + "["):
                     idx.append(k)
-                    rates.append(rate + n[len(value):])
+                    rates.append(rate.name + n[len(value.name):])
         self.idx = np.array(idx, dtype=int)
         self.rate_vr = link.src.refs(rates)
 
@@ -106,7 +108,8 @@ class StrongCoupling(GaussSeidel):
     sent to the aerodynamics) carry the previous pass's values at t + dt; the relaxed
     values follow Aitken's dynamic relaxation (Irons-Tuck form) from ``omega0``."""
 
-    def __init__(self, units, links, relaxed, predictors=None, tol=1e-6, max_passes=20, omega0=0.5):
+    def __init__(self, units, links, relaxed, predictors=None, tol=SimulateSettings.tolerance,
+                 max_passes=SimulateSettings.max_passes, omega0=0.5):
         super().__init__(units, links, predictors)
         self.relaxed, self.tol, self.max_passes, self.omega0 = relaxed, tol, max_passes, omega0
         order = {u.name: k for k, u in enumerate(self.units)}

@@ -4,17 +4,19 @@ Writes dynamic.csv (and dynamic.h5 with h5py) one row per output step as it goes
 deformed shape in G at about ``N_SNAPSHOTS`` instants (dynamic_shapes.npz) and plots.
 """
 import sys
+from dataclasses import dataclass
 
 import numpy as np
 from tqdm import tqdm
 
 from sharpfmu.beam import diagnostics
 from sharpfmu.beam.solver import BeamSolver
+from sharpfmu.beam.state import BeamState
 from sharpfmu.beam.static import ConvergenceError
 from sharpfmu.common.rotations import quat_to_rotation
-from sharpfmu.master import plots
-from sharpfmu.master.results import History
-from sharpfmu.master.studies.common import RunError
+from sharpfmu.master.output import plots
+from sharpfmu.master.output.results import History
+from sharpfmu.master.studies.context import RunError
 
 N_SNAPSHOTS = 15
 
@@ -38,13 +40,20 @@ def history_row(solver, tip, info=None):
             "newton_residual": info.residual if info else 0.0, "substeps": info.substeps if info else 0}
 
 
-def _solver(r):
+@dataclass(frozen=True)
+class DynamicResult:
+    """The final ``state`` (BeamState) and the ``files`` written {label: Path}."""
+    state: BeamState
+    files: dict
+
+
+def _solver(context, static):
     """BeamSolver with the study's Newmark settings, at the static state if there is one (clamped)."""
-    d, free = r.case.study.dynamic, r.case.boundary.free_flight
-    solver = BeamSolver(r.model(), free_flight=free, settings=d.newmark())
-    if r.static_state is not None and not free:
-        solver.state = r.static_state.copy()
-    solver.start(r.case.beam_loads(0.0))
+    d, free = context.case.study.dynamic, context.case.boundary.free_flight
+    solver = BeamSolver(context.model(), free_flight=free, settings=d.newmark())
+    if static is not None and not free:
+        solver.state = static.state.copy()
+    solver.start(context.case.beam_loads(0.0))
     return solver
 
 
@@ -59,40 +68,42 @@ def _step(solver, case, k, n_steps, stem):
                        "study.dynamic.max_iterations or smaller loads") from None
 
 
-def run(r):
-    """March ``n_steps`` steps of ``dt`` to t_end (or the run's override); see the module docstring."""
-    case, d = r.case, r.case.study.dynamic
-    n_steps = d.n_steps if r.t_end is None else int(np.ceil(r.t_end / d.dt - 1e-9))
-    solver = _solver(r)
+def run(context, static=None) -> DynamicResult:
+    """March ``n_steps`` steps of ``dt`` to t_end (or the run's override); a clamped case starts
+    from the state of ``static`` (an earlier static or static_aeroelastic result) if given. See
+    the module docstring."""
+    case, d, options, out = context.case, context.case.study.dynamic, context.options, context.out
+    n_steps = d.n_steps if options.t_end is None else int(np.ceil(options.t_end / d.dt - 1e-9))
+    solver = _solver(context, static)
     snap_steps = set(np.linspace(0, n_steps, min(N_SNAPSHOTS, n_steps + 1)).round().astype(int).tolist())
     snaps_t, snaps_G = [solver.state.t], [solver.positions_G()]
     bar = tqdm(total=n_steps, unit="step", desc=f"{case.name} dynamic", file=sys.stderr,
-               disable=r.quiet or not sys.stderr.isatty())
-    stem = r.out / "dynamic"
+               disable=options.quiet or not sys.stderr.isatty())
+    stem, files = out / "dynamic", {}
     try:
         with History(stem, COLUMNS) as history:
-            r.files.update({p.suffix[1:]: p for p in history.paths})
-            history.write(history_row(solver, r.tip))
+            files.update({p.suffix[1:]: p for p in history.paths})
+            history.write(history_row(solver, options.tip))
             for k in range(1, n_steps + 1):
                 info = _step(solver, case, k, n_steps, stem)
                 if k % d.output_every == 0 or k == n_steps:
-                    history.write(history_row(solver, r.tip, info))
+                    history.write(history_row(solver, options.tip, info))
                 if k in snap_steps:
                     snaps_t.append(solver.state.t), snaps_G.append(solver.positions_G())
                 bar.update()
     finally:
         bar.close()
-        r.files["shapes"] = stem.with_name("dynamic_shapes.npz")
-        np.savez(r.files["shapes"], t=np.array(snaps_t), positions_G=np.array(snaps_G),
+        files["shapes"] = stem.with_name("dynamic_shapes.npz")
+        np.savez(files["shapes"], t=np.array(snaps_t), positions_G=np.array(snaps_G),
                  connectivity=solver.model.connectivity)
-        if r.plots:
-            _plot(r)
+        if options.plots:
+            _plot(case.name, out, files)
     print(f"dynamic: {n_steps} steps to t = {solver.state.t:.6g} s; history in {stem}.csv")
+    return DynamicResult(solver.state, files)
 
 
-def _plot(r):
-    """Time histories, momenta/energies and deformed-shape snapshots from the files written."""
-    name = r.case.name
-    r.files["history_plot"] = plots.history(r.files["csv"], r.out / "dynamic.png", title=name)
-    r.files["momenta_plot"] = plots.momenta(r.files["csv"], r.out / "dynamic_momenta.png", title=name)
-    r.files["shapes_plot"] = plots.snapshots(r.files["shapes"], r.out / "dynamic_shapes.png", title=name)
+def _plot(name, out, files):
+    """Time histories, momenta/energies and deformed-shape snapshots from the ``files`` written (added there)."""
+    files["history_plot"] = plots.history(files["csv"], out / "dynamic.png", title=name)
+    files["momenta_plot"] = plots.momenta(files["csv"], out / "dynamic_momenta.png", title=name)
+    files["shapes_plot"] = plots.snapshots(files["shapes"], out / "dynamic_shapes.png", title=name)

@@ -1,18 +1,157 @@
-"""Simulate study: the case's FMUs coupled in the time domain (sharpfmu.master.simulate), from rest, from
-a trim an earlier study left in the run, or trimmed first (``[study.simulate] start``)."""
-from sharpfmu.master.simulate import simulate
-from sharpfmu.master.studies.common import RunError
-from sharpfmu.master.trim import TrimError, TrimProblem, trim
+"""Simulate study: the case's FMUs coupled in the time domain (Sec. IV.C, V.D), from rest or trimmed
+first (``[study.simulate] start``): ``simulate(case, out)`` and the study's ``run(context)``.
+
+The FMUs are built (or reused) by sharpfmu.master.build and run as a
+sharpfmu.master.cosim.system.CoupledSystem from start values of sharpfmu.master.cosim.start: a trim
+(``TrimResult`` or dict) starts the vehicle in trimmed level flight, the beam in the trimmed
+deformed state with frame a pitched by alpha, the uvlm from its steady solution, flightdyn with
+the trim commands. A rigid case (``[flight] dynamics = "rigid"``) is uvlm + flightdyn. Every Real
+output of every unit is recorded, one column per FMU variable with its modelDescription unit
+(``simulation.csv``, ``simulation.h5`` with h5py), written as the run goes, with the passes and
+interface residual of each step. A rejected step stops the run with a ``RunError`` naming the
+unit and time; the rows written are kept.
+"""
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+import sys
+import time
+
+import numpy as np
+from tqdm import tqdm
+
+from sharpfmu.common.vtk import Series
+from sharpfmu.master.analyses.trim import TrimError, TrimProblem, trim
+from sharpfmu.master.build import NEEDS, build_case, communication_step
+from sharpfmu.master.case import load_case
+from sharpfmu.master.cosim import StepRejected
+from sharpfmu.master.cosim.schemes import StepReport
+from sharpfmu.master.cosim.start import start_values
+from sharpfmu.master.cosim.system import UNIT_ORDER, CoupledSystem
+from sharpfmu.master.output import plots
+from sharpfmu.master.output.paraview import add_beam
+from sharpfmu.master.output.results import History
+from sharpfmu.master.settings import SimulateSettings
+from sharpfmu.master.studies.context import RunError
 
 
-def start_trim(r):
-    """The trim the run starts from: ``r.trim``, else the one ``start`` asks for (None: rest)."""
-    start = r.case.study.simulate.start
-    if r.trim is not None or start == "rest":
-        return r.trim
-    study = r.case.study
+def fmu_paths(case_path, fmu_dir, rebuild=False) -> dict:
+    """{unit: path} of the case's FMUs in ``fmu_dir``: reused when every one is there and newer
+    than the case file, else (or with ``rebuild``) built there by ``sharpfmu.master.build``."""
+    fmu_dir, case_path = Path(fmu_dir), Path(case_path)
+    found = {u: fmu_dir / f"{u}.fmu" for u in UNIT_ORDER if (fmu_dir / f"{u}.fmu").exists()}
+    case = load_case(case_path)
+    needed = {u for u in UNIT_ORDER if NEEDS.get(u, lambda _: True)(case)}
+    fresh = found and all(p.stat().st_mtime >= case_path.stat().st_mtime for p in found.values())
+    if rebuild or not fresh or set(found) != needed:
+        built = build_case(case_path, fmu_dir)
+        return {u: built[u] for u in UNIT_ORDER if u in built}
+    return found
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Files written {label: Path}, steps done, final time [s], passes per step, wall time [s]
+    of the stepping, and of each unit's doSteps {unit: s}; the ``trim`` it started from
+    (TrimResult or dict; None: from rest)."""
+    files: dict
+    n_steps: int
+    t: float
+    passes: np.ndarray
+    wall_time: float
+    unit_time: dict = field(default_factory=dict)
+    trim: object = None
+
+
+def _time_grid(case, dt, t_end):
+    """dt (sharpfmu.master.build.communication_step) and number of steps to t_end (else the case's)."""
+    d = case.study.dynamic
+    dt = communication_step(case, dt)
+    t_end = t_end or case.study.simulate.t_end or (d.t_end if d else None)
+    if dt is None or t_end is None:
+        raise RunError(f"simulate: {case.name} has no [study.dynamic]: give dt and t_end")
+    return dt, int(np.ceil(t_end / dt - 1e-9))
+
+
+def simulate(case_path, out, fmu_dir=None, scheme=SimulateSettings.scheme, dt=None, t_end=None, trim=None, start=None,
+             predictor=SimulateSettings.predictor, tol=SimulateSettings.tolerance,
+             max_passes=SimulateSettings.max_passes, vtk_every=SimulateSettings.vtk_every, plots_on=True, quiet=True):
+    """Run the case's FMUs coupled from t = 0 to ``t_end`` in steps of ``dt``; results in ``out``
+    (defaults: sharpfmu.master.settings.SimulateSettings).
+
+    ``fmu_dir``: where the FMUs are (reused) or built (default ``out``/fmus); ``trim``: a trim
+    (TrimResult, or a dict {alpha, delta_NAME, thrust[, R_a, Psi]}) to start from (start_values;
+    run the beam at the trim's sigma through ``start``); ``start`` {unit: {name: value}};
+    ``vtk_every``: ParaView files of the beam (written here) and of the lattice and wake
+    (written by the uvlm FMU, parameters vtk_dir and vtk_every) every that many steps
+    (0: none), in ``out``/paraview. Returns a
+    SimulationResult; raises RunError when a unit rejects a step (rows so far kept).
+    """
+    case = load_case(case_path)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    dt, n_steps = _time_grid(case, dt, t_end)
+    fmus = fmu_paths(case_path, fmu_dir or out / "fmus")
+    files, passes, t = {}, [], 0.0
+    values = start_values(case, fmus, trim, start)
+    if vtk_every:
+        (out / "paraview").mkdir(exist_ok=True)
+        if "uvlm" in fmus:
+            values["uvlm"].update(vtk_dir=str((out / "paraview").resolve()), vtk_every=vtk_every)
+    with CoupledSystem(fmus, scheme, values, predictor, 0.0, tol, max_passes) as system:
+        columns = [("t", "s", 1), ("passes", "1", 1), ("residual", "1", 1)] + system.columns()
+        vtk = Series(out / "paraview" / "beam") if vtk_every and "beam" in fmus else None
+        if vtk:
+            files["paraview"] = vtk.path
+        if vtk_every and "uvlm" in fmus:
+            files["paraview_lattice"] = out / "paraview" / "lattice.pvd"
+            files["paraview_wake"] = out / "paraview" / "wake.pvd"
+        bar = tqdm(total=n_steps, unit="step", desc=f"{case.name} {scheme}", file=sys.stderr,
+                   disable=quiet or not sys.stderr.isatty())
+        t_wall = time.perf_counter()
+        try:
+            with History(out / "simulation", columns) as history:
+                files.update({p.suffix[1:]: p for p in history.paths})
+                _record(history, system, vtk, 0, t, StepReport(passes=0), case.structure.connectivity)
+                for k in range(1, n_steps + 1):
+                    try:
+                        report = system.step(t, dt)
+                    except StepRejected as e:
+                        raise RunError(f"simulate: step {k} of {n_steps}: {e}. The {k} rows written so far "
+                                       f"are kept in {files['csv']}") from None
+                    t = k * dt
+                    passes.append(report.passes)
+                    _record(history, system, vtk if vtk and k % vtk_every == 0 else None, k, t, report,
+                            case.structure.connectivity)
+                    bar.update()
+        finally:
+            bar.close()
+        wall = time.perf_counter() - t_wall
+        unit_time = {u: unit.step_time for u, unit in system.units.items()}
+    if plots_on and "flightdyn" in fmus and "beam" in fmus:
+        files["velocities_plot"] = plots.history(files["csv"], out / "simulation.png", title=case.name)
+    return SimulationResult(files, n_steps, t, np.array(passes, dtype=int), wall, unit_time, trim)
+
+
+def _record(history, system, vtk, k, t, report, connectivity):
+    """One history row (and the beam's ParaView file, elements ``connectivity``, if ``vtk``)."""
+    outputs = system.outputs()
+    row = {"t": t, "passes": report.passes, "residual": report.residual}
+    for (name, _, _), (unit, base) in zip(history.writers[0].columns[3:], system.keys):
+        row[name] = outputs[unit][base]
+    history.write(row)
+    if vtk is not None:
+        add_beam(vtk, k, t, outputs, connectivity)
+
+
+def start_trim(context):
+    """The trim the run starts from, the one ``[study.simulate] start`` asks for (None: rest)."""
+    start = context.case.study.simulate.start
+    if start == "rest":
+        return None
+    study = context.case.study
     try:
-        result = trim(TrimProblem(r.case, r.sigma, study.trim, study.static_aeroelastic), start == "linear_trim")
+        result = trim(TrimProblem(context.case, context.options.sigma, study.trim, study.static_aeroelastic),
+                      start == "linear_trim")
     except TrimError as e:
         raise RunError(f"simulate: start = {start!r}: {e}") from None
     print(f"simulate: {start.replace('_', ' ')} in {result.iterations} Newton iterations, z_tip / B = "
@@ -20,13 +159,14 @@ def start_trim(r):
     return result
 
 
-def run(r):
-    """``[study.simulate]`` settings; results and plots in the run's folder."""
-    s = r.case.study.simulate
-    start = {"beam": {"sigma": r.sigma}} if r.sigma is not None else None
-    result = simulate(r.case.path, r.out, scheme=s.scheme, dt=s.dt, t_end=r.t_end or s.t_end, trim=start_trim(r),
-                      start=start, predictor=s.predictor, tol=s.tolerance, max_passes=s.max_passes,
-                      vtk_every=s.vtk_every, plots_on=r.plots, quiet=r.quiet)
-    r.files.update({f"simulate_{k}": p for k, p in result.files.items()})
+def run(context) -> SimulationResult:
+    """``[study.simulate]`` settings; results and plots in the run's folder (files labelled simulate_*)."""
+    s, options = context.case.study.simulate, context.options
+    start = {"beam": {"sigma": options.sigma}} if options.sigma is not None else None
+    result = simulate(context.case.path, context.out, scheme=s.scheme, dt=s.dt, t_end=options.t_end or s.t_end,
+                      trim=start_trim(context), start=start, predictor=s.predictor, tol=s.tolerance,
+                      max_passes=s.max_passes, vtk_every=s.vtk_every, plots_on=options.plots, quiet=options.quiet)
+    result = replace(result, files={f"simulate_{k}": p for k, p in result.files.items()})
     print(f"simulate: {result.n_steps} steps ({s.scheme}) to t = {result.t:.6g} s in {result.wall_time:.2f} s; "
-          f"history in {result.files['csv']}")
+          f"history in {result.files['simulate_csv']}")
+    return result

@@ -7,17 +7,16 @@ case's alpha, control trim and engine thrust.
 import os
 import sys
 import time
+from dataclasses import dataclass
 from functools import partial
 
-import matplotlib.pyplot as plt
 import numpy as np
 from tqdm import tqdm
 
-from sharpfmu.master.plots import _save
-from sharpfmu.master.results import read_table
-from sharpfmu.master.studies.common import RunError
+from sharpfmu.master.analyses.trim import TrimProblem, trim
+from sharpfmu.master.output import plots
+from sharpfmu.master.studies.context import RunError
 from sharpfmu.master.sweep import Grid, make_executor, run_sweep
-from sharpfmu.master.trim import TrimProblem, trim
 
 COLUMNS = [("sigma", "1", 1), ("linear", "1", 1), ("alpha", "rad", 1), ("delta", "rad", 1), ("T", "N", 1),
            ("z_tip", "m", 1), ("z_tip_B", "1", 1), ("CL", "1", 1), ("lift_W", "1", 1), ("iterations", "1", 1),
@@ -53,46 +52,31 @@ def sweep(case, sigmas, settings, aero_settings, executor="serial", out=None, pr
                      on_row=lambda row: log(describe(row)))
 
 
-def plot(csv_path, path, title=""):
-    """alpha, delta [deg], T [N] and z_tip/B against sigma, one line per variant (Figure 9)."""
-    data, _ = read_table(csv_path)
-    ok = data["status"] == "ok"
-    data = {name: values[ok][np.argsort(data["sigma"][ok], kind="stable")] for name, values in data.items()}
-    fig, axs = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
-    panels = (("alpha", "AoA [deg]", np.degrees), ("delta", "elevator delta [deg]", np.degrees),
-              ("T", "thrust per propeller T [N]", np.asarray), ("z_tip_B", "tip deflection z_tip / B", np.asarray))
-    for ax, (name, label, scale) in zip(axs.ravel(), panels):
-        for flag, style in ((1.0, dict(ls="--", marker="s", label="linear")),
-                            (0.0, dict(ls="-", marker="o", label="nonlinear"))):
-            rows = data["linear"] == flag
-            if rows.any():
-                ax.plot(data["sigma"][rows], scale(data[name][rows]), **style)
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize="small")
-    for ax in axs[1]:
-        ax.set_xlabel("stiffness parameter sigma")
-    fig.suptitle(title)
-    fig.tight_layout()
-    return _save(fig, path)
+@dataclass(frozen=True)
+class TrimStudyResult:
+    """The sweep's ``rows`` (COLUMNS, point, status, error; completion order) and the ``files`` written."""
+    rows: tuple
+    files: dict
 
 
-def run(r):
+def run(context) -> TrimStudyResult:
     """Trim the case for study.trim.sigma (default: the run's sigma) with the run's workers or
     scheduler; write trim.csv (row by row) and trim.png."""
-    case, s = r.case, r.case.study.trim
-    sigmas = s.sigma or (case.structure.stiffness_scale if r.sigma is None else r.sigma,)
+    case, s, out, options = context.case, context.case.study.trim, context.out, context.options
+    sigmas = s.sigma or (case.structure.stiffness_scale if options.sigma is None else options.sigma,)
     n_points = len(sigmas) * len(s.variants)
-    path = r.out / "trim.csv"
+    path = out / "trim.csv"
     try:
-        executor = make_executor(workers=min(r.workers or os.cpu_count() or 1, n_points), scheduler=r.scheduler)
+        executor = make_executor(workers=min(options.workers or os.cpu_count() or 1, n_points),
+                                 scheduler=options.scheduler)
         rows = sweep(case, sigmas, s, case.study.static_aeroelastic, executor, out=path,
-                     progress=not r.quiet and sys.stderr.isatty(), log=tqdm.write)
+                     progress=not options.quiet and sys.stderr.isatty(), log=tqdm.write)
     except (ImportError, OSError) as e:
         raise RunError(f"trim: {e}") from None
-    r.files["trim"] = path
+    files = {"trim": path}
     failed = [row for row in rows if row["status"] != "ok"]
     if len(failed) == len(rows):
         raise RunError(f"trim: no trim found for any point (first: {failed[0]['error']}); see {path}")
-    if r.plots:
-        r.files["trim_plot"] = plot(path, r.out / "trim.png", title=f"{case.name}: trim vs sigma")
+    if options.plots:
+        files["trim_plot"] = plots.trim_sigma(path, out / "trim.png", title=f"{case.name}: trim vs sigma")
+    return TrimStudyResult(tuple(rows), files)

@@ -2,7 +2,7 @@
 import math
 from pathlib import Path
 
-from sharpfmu.master.results import History
+from sharpfmu.master.output.results import History
 from sharpfmu.master.sweep.grid import RESERVED
 
 

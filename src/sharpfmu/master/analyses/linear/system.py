@@ -147,7 +147,7 @@ class AeroelasticSystem:
         """A as a dense matrix (small models only: n_states products)."""
         return np.column_stack([self.operator.matvec(e) for e in np.eye(self.n_states)])
 
-    # -- for the wake-eliminated eigenproblem (sharpfmu.master.linear.tracking) --
+    # -- for the wake-eliminated eigenproblem (sharpfmu.master.analyses.linear.tracking) --
     def structure_matrix(self):
         """S = E_S - G_y H (dense), the matrix of the structure's implicit solve in a step, with
         H = C_bd H_S + D L the loads' dependence on x_S' (as built in __init__)."""

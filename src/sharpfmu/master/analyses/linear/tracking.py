@@ -1,6 +1,6 @@
 """Flutter modes tracked from speed to speed on the wake-eliminated eigenproblem (Sec. IV.C, Eq. 41).
 
-The wake of the step x^{n+1} = A x^n (sharpfmu.master.linear.system) is a delay line:
+The wake of the step x^{n+1} = A x^n (sharpfmu.master.analyses.linear.system) is a delay line:
 ``Gamma_w' = B_b Gamma_b + B_w Gamma_w`` sheds the trailing-edge circulation g = P Gamma_b into
 row 0, moves row r to r + 1 and drops the last row (B_w^R = 0 for R wake rows). For an
 eigenpair A x = lambda x, with z = 1 / lambda,
@@ -19,7 +19,7 @@ n_S + n_te (608), v = [x_S, g]:
 with S = E_S - G_y H (the structure's implicit solve of a step; its rows scaled to ~1) and
 Gamma_b = H_S x_S + z H^_b g. Its eigenvalues are those of A (lambda != 0).
 
-``ModeTracker`` seeds the modes of the frequency band with ARPACK (sharpfmu.master.linear.flutter.modes)
+``ModeTracker`` seeds the modes of the frequency band with ARPACK (sharpfmu.master.analyses.linear.modes.modes)
 at the first speed and follows each from speed to speed by Newton on [T(lambda) v; c^H v - 1]
 = 0, starting from the eigenvalue interpolated in V. A track is lost when Newton fails, its
 eigenvector jumps (MAC) or it reaches another track's eigenvalue (mode swap): it is dropped,
@@ -31,7 +31,7 @@ import scipy.sparse as sp
 
 from sharpfmu.beam.linear import to_continuous
 from sharpfmu.uvlm.solver import _BLAS
-from sharpfmu.master.linear.flutter import Modes, StabilityError, modes
+from sharpfmu.master.analyses.linear.modes import Modes, StabilityError, modes
 
 SEED_TOL = 1e-4  # ARPACK's tolerance for the seed, which Newton polishes: 25-50 % fewer products than 1e-7
 

@@ -30,43 +30,10 @@ from sharpfmu.beam.newton import ConvergenceError, NewtonSettings
 from sharpfmu.beam.state import BeamState
 from sharpfmu.beam.static import solve_static
 from sharpfmu.uvlm import UVLM, UVLMInputs, UVLMOutputs
-
-METHODS = ("fixed_point", "newton")
-
+from sharpfmu.master.settings import AeroelasticSettings
 
 class AeroelasticError(RuntimeError):
     """No static aeroelastic solution: the message names the method, the iteration and the residual."""
-
-
-@dataclass(frozen=True)
-class AeroelasticSettings:
-    """``method`` "fixed_point" or "newton" to ``|L_aero(state) - L_applied| <= tolerance |L_aero|``
-    within ``max_iterations`` (beam solves, resp. 1 + Newton steps); fixed point: first
-    relaxation factor ``relaxation`` (then Aitken's when ``aitken``); the first beam solve in
-    ``load_steps`` increments; beam Newton ``beam_tolerance``."""
-    tolerance: float = 1e-6
-    max_iterations: int = 50
-    relaxation: float = 0.5
-    aitken: bool = True
-    load_steps: int = 1
-    beam_tolerance: float = 1e-9
-    method: str = "newton"
-
-    def __post_init__(self):
-        if self.method not in METHODS:
-            raise ValueError(f"method: expected one of {METHODS}, got {self.method!r}")
-
-    @classmethod
-    def from_table(cls, t):
-        relaxation = t.real("relaxation", cls.relaxation, positive=True)
-        if relaxation > 1:
-            raise t.error("relaxation", f"must lie in (0, 1], got {relaxation}")
-        return cls(tolerance=t.real("tolerance", cls.tolerance, positive=True),
-                   max_iterations=t.integer("max_iterations", cls.max_iterations, minimum=1),
-                   relaxation=relaxation, aitken=t.boolean("aitken", cls.aitken),
-                   load_steps=t.integer("load_steps", cls.load_steps, minimum=1),
-                   beam_tolerance=t.real("beam_tolerance", cls.beam_tolerance, positive=True),
-                   method=t.string("method", cls.method, choices=METHODS))
 
 
 @dataclass

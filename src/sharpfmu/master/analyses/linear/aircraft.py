@@ -5,7 +5,7 @@
 * ``"undeformed"``: not trimmed; the undeformed structure, frame a at rest, a prescribed
   angle of attack (0.01 deg, as for the Goland wing) in the free stream; loads: gravity and
   the steady aerodynamic loads of the undeformed lattice, thrust 0;
-* ``"linear"`` / ``"nonlinear"``: sharpfmu.master.trim with the linear (K_0 u = f) or the nonlinear
+* ``"linear"`` / ``"nonlinear"``: sharpfmu.master.analyses.trim with the linear (K_0 u = f) or the nonlinear
   structure at V; the reference is the deformed BeamState it gives, frame a pitched by the
   trim alpha against the horizontal free stream (v_a = omega_a = 0), under the loads in
   equilibrium there (gravity, thrust T per engine, the trim's aerodynamic loads dead in a),
@@ -23,12 +23,12 @@ import numpy as np
 
 from sharpfmu.beam.state import BeamState
 from sharpfmu.uvlm import UVLMInputs
-from sharpfmu.master.aeroelastic import aero_loads_a, case_uvlm, with_aero
-from sharpfmu.master.linear.build import flight_params, linearise
-from sharpfmu.master.linear.flutter import modes
-from sharpfmu.master.trim import TrimProblem, trim
+from sharpfmu.master.analyses.aeroelastic import aero_loads_a, case_uvlm, with_aero
+from sharpfmu.master.analyses.linear.build import flight_params, linearise
+from sharpfmu.master.analyses.linear.modes import modes
+from sharpfmu.master.analyses.trim import TrimProblem, trim
+from sharpfmu.master.settings import VARIANTS
 
-VARIANTS = ("undeformed", "linear", "nonlinear")
 ALPHA_UNDEFORMED = np.radians(0.01)  # rad, prescribed angle of attack of the untrimmed reference
 
 
@@ -99,7 +99,7 @@ def reference(case, variant, V, sigma, x0=None):
 
 
 def aircraft_model(case, ref, alpha=None):
-    """Coupled AeroelasticSystem of the free aircraft about ``ref`` (sharpfmu.master.linear.build.linearise;
+    """Coupled AeroelasticSystem of the free aircraft about ``ref`` (sharpfmu.master.analyses.linear.build.linearise;
     ``alpha``: Newmark damping). About the linear trim the structure stays the linear one it was
     trimmed with (tangent about the undeformed shape, frame a as trimmed) and the aerodynamics are
     those of its deformed lattice: the nonlinear tangent about R0 + u would read the linear

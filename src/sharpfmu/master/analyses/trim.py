@@ -6,7 +6,7 @@ free stream, rotation about y_a), deflection of one control surface, thrust per 
 aerodynamics (Eq. 37) + gravity + thrust, scaled by the weight W (and W c), driven to
 zero by Newton's method with a forward-difference Jacobian.
 
-Both variants are static aeroelastic trims (sharpfmu.master.aeroelastic): the structure is clamped at
+Both variants are static aeroelastic trims (sharpfmu.master.analyses.aeroelastic): the structure is clamped at
 the reference node of frame a and deforms under the trim loads, and the steady UVLM sees the
 deformed lattice (Eq. 33), iterated to the aeroelastic fixed point. They differ in the
 structure (Sec. V.C: "linearizing with respect to the undeformed configuration"):
@@ -25,46 +25,12 @@ import numpy as np
 from sharpfmu.beam.solver import BeamSolver
 from sharpfmu.beam.state import BeamState, FrameState
 from sharpfmu.common.rotations import crv_to_rotation, rotation_to_quat
-from sharpfmu.master.aeroelastic import (AeroelasticError, AeroelasticSettings, LinearStructure, NonlinearStructure,
-                                case_uvlm, feedback_eigenvalue, solve_static_aeroelastic)
+from sharpfmu.master.analyses.aeroelastic import (AeroelasticError, LinearStructure, NonlinearStructure, case_uvlm,
+                                                   feedback_eigenvalue, solve_static_aeroelastic)
+from sharpfmu.master.settings import AeroelasticSettings, TrimSettings
 
 class TrimError(RuntimeError):
     """No trim found: the message says why (unknown out of range, Newton diverged, inner solve failed)."""
-
-
-@dataclass(frozen=True)
-class TrimSettings:
-    """Newton to ``|residual| <= tolerance`` (forces / W, moment / (W c)) within
-    ``max_iterations``; forward-difference steps ``fd_step`` on (alpha [rad], delta [rad],
-    T / W); no trim outside |alpha| <= ``alpha_max``, |delta| <= ``delta_max`` [rad];
-    ``tip``: node reference of the wing tip (default: the node of the first surface
-    farthest from the reference node); ``sigma``: stiffness scales of a sweep (empty: the
-    run's); ``variants``: "linear" and/or "nonlinear"."""
-    tolerance: float = 1e-5
-    max_iterations: int = 20
-    fd_step: float = 1e-4
-    alpha_max: float = np.radians(20.0)
-    delta_max: float = np.radians(30.0)
-    tip: str | None = None
-    sigma: tuple = ()
-    variants: tuple = ("nonlinear",)
-
-    @classmethod
-    def from_table(cls, t):
-        sigma = t.raw("sigma", [])
-        if not isinstance(sigma, list) or not all(isinstance(s, (int, float)) and s > 0 for s in sigma):
-            raise t.error("sigma", f"expected a list of stiffness scales > 0, got {sigma!r}")
-        variants = t.raw("variants", list(cls.variants))
-        if (not isinstance(variants, list) or not variants or len(set(variants)) != len(variants)
-                or any(v not in ("linear", "nonlinear") for v in variants)):
-            raise t.error("variants", f"expected a list of distinct 'linear', 'nonlinear', got {variants!r}")
-        return cls(tolerance=t.real("tolerance", cls.tolerance, positive=True),
-                   max_iterations=t.integer("max_iterations", cls.max_iterations, minimum=1),
-                   fd_step=t.real("fd_step", cls.fd_step, positive=True),
-                   alpha_max=t.real("alpha_max", cls.alpha_max, positive=True, unit="rad"),
-                   delta_max=t.real("delta_max", cls.delta_max, positive=True, unit="rad"),
-                   tip=t.string("tip") if t.has("tip") else None,
-                   sigma=tuple(float(s) for s in sigma), variants=tuple(variants))
 
 
 @dataclass
@@ -74,7 +40,7 @@ class TrimResult:
     ``CL`` of the first surface, total ``lift`` and ``weight`` [N]; the BeamState and UVLMOutputs;
     ``aero_iterations``: iterations of the last static aeroelastic solve; ``feedback``: the largest
     real part of the eigenvalues of its aerodynamic load feedback (< 1: below static divergence,
-    q / q_D for a linear system; sharpfmu.master.aeroelastic.feedback_eigenvalue)."""
+    q / q_D for a linear system; sharpfmu.master.analyses.aeroelastic.feedback_eigenvalue)."""
     alpha: float
     delta: float
     T: float
@@ -94,7 +60,7 @@ class TrimResult:
     engines: int = 2
 
     def start_values(self):
-        """The trim as sharpfmu.master.simulate's ``trim`` dict: alpha, delta_<control> [rad], thrust [N] per engine
+        """The trim as the ``trim`` dict of sharpfmu.master.cosim.start.start_values: alpha, delta_<control> [rad], thrust [N] per engine
         (alpha is the pitch of a against the horizontal flight path)."""
         return {"alpha": self.alpha, f"delta_{self.control}": self.delta, "thrust": [self.T] * self.engines}
 

@@ -7,7 +7,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sharpfmu.master.results import read_table  # noqa: E402
+from sharpfmu.master.output.results import read_table  # noqa: E402
+from sharpfmu.master.settings import VARIANTS  # noqa: E402
 
 AXES = "xyz"
 
@@ -126,5 +127,105 @@ def snapshots(npz_path, path, title=""):
     sm = plt.cm.ScalarMappable(cmap="viridis", norm=plt.Normalize(t[0], t[-1]))
     fig.colorbar(sm, ax=ax, shrink=0.6, pad=0.1, label="t [s]")
     ax.set_title(f"{title}: deformed shape in G at {len(t)} instants (z not to scale)")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def trim_sigma(csv_path, path, title=""):
+    """alpha, delta [deg], T [N] and z_tip/B against sigma, one line per variant (Figure 9)."""
+    data, _ = read_table(csv_path)
+    ok = data["status"] == "ok"
+    data = {name: values[ok][np.argsort(data["sigma"][ok], kind="stable")] for name, values in data.items()}
+    fig, axs = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    panels = (("alpha", "AoA [deg]", np.degrees), ("delta", "elevator delta [deg]", np.degrees),
+              ("T", "thrust per propeller T [N]", np.asarray), ("z_tip_B", "tip deflection z_tip / B", np.asarray))
+    for ax, (name, label, scale) in zip(axs.ravel(), panels):
+        for flag, style in ((1.0, dict(ls="--", marker="s", label="linear")),
+                            (0.0, dict(ls="-", marker="o", label="nonlinear"))):
+            rows = data["linear"] == flag
+            if rows.any():
+                ax.plot(data["sigma"][rows], scale(data[name][rows]), **style)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize="small")
+    for ax in axs[1]:
+        ax.set_xlabel("stiffness parameter sigma")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def flutter_vg(result, path, title="", band=(0.0, np.inf)):
+    """V-g (damping ratio) and V-f (frequency) of every mode in the frequency ``band`` at every speed."""
+    fig, (ax_g, ax_f) = plt.subplots(2, 1, figsize=(7, 7), sharex=True)
+    for V, m in zip(result.speeds, result.modes):
+        idx = m.band(*band)
+        ax_g.plot(np.full(idx.size, V), m.zeta[idx], "k.", ms=4)
+        ax_f.plot(np.full(idx.size, V), m.omega[idx], "k.", ms=4)
+    if result.V_f is not None:
+        for ax, y in ((ax_g, 0.0), (ax_f, result.omega_f)):
+            ax.plot(result.V_f, y, "ro", label=f"flutter {result.V_f:.1f} m/s, {result.omega_f:.1f} rad/s")
+        ax_f.legend(fontsize="small")
+    ax_g.axhline(0.0, color="0.6", lw=0.8)
+    ax_g.set_ylabel("damping ratio zeta = -Re s / |s|")
+    ax_f.set_ylabel("frequency Im s [rad/s]")
+    ax_f.set_xlabel("V [m/s]")
+    for ax in (ax_g, ax_f):
+        ax.grid(alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def flutter_vg_sigma(csv_path, path, title=""):
+    """V-g (Re s) and V-f (Im s) of every mode of flutter_modes.csv above the study's band's lower
+    edge, one column per sigma, the variants in colours (the speeds of the refinement included)."""
+    data, _ = read_table(csv_path)
+    sigmas = np.unique(data["sigma"])
+    fig, axes = plt.subplots(2, sigmas.size, figsize=(3.2 * sigmas.size, 6), sharex="col", squeeze=False)
+    for j, sigma in enumerate(sigmas):
+        for variant, marker, color in zip(VARIANTS, "o^s", ("C0", "C1", "C2")):
+            rows = (data["sigma"] == sigma) & (data["variant"] == variant)
+            for ax, y in zip(axes[:, j], (data["Re_s"][rows], data["omega"][rows])):
+                ax.plot(data["V"][rows], y, marker, color=color, ms=3, mfc="none", label=variant)
+        axes[0, j].axhline(0.0, color="0.5", lw=0.8)
+        axes[0, j].set(title=f"sigma = {sigma:g}", ylim=(-4.0, 2.0))
+        axes[1, j].set(xlabel="V [m/s]")
+    axes[0, 0].set(ylabel="growth Re s [1/s]")
+    axes[1, 0].set(ylabel="frequency Im s [rad/s]")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    unique = dict(zip(labels, handles))
+    axes[0, 0].legend(unique.values(), unique.keys(), fontsize=7)
+    for ax in axes.ravel():
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def flutter_sigma(csv_path, path, title=""):
+    """Figure 10 from flutter.csv: V_f and omega_f vs sigma per variant; where a trim failed first,
+    the speed it failed at (open markers: the trimmed references are stable below it)."""
+    data, _ = read_table(csv_path)
+    fig, (ax_v, ax_w) = plt.subplots(1, 2, figsize=(10, 4))
+    for variant, style, color in zip(VARIANTS, ("o--", "s-", "^-"), ("C0", "C1", "C2")):
+        rows = data["variant"] == variant
+        order = np.argsort(data["sigma"][rows], kind="stable")
+        sigma, V_f, omega_f, V_fail = (data[n][rows][order] for n in ("sigma", "V_f", "omega_f", "V_trim_fail"))
+        if np.isfinite(V_f).any():
+            ok = np.isfinite(V_f)
+            ax_v.plot(sigma[ok], V_f[ok], style, color=color, label=f"{variant}: V_f")
+            ax_w.plot(sigma[ok], omega_f[ok], style, color=color, label=variant)
+        if np.isfinite(V_fail).any():
+            ok = np.isfinite(V_fail)
+            ax_v.plot(sigma[ok], V_fail[ok], style[0], mfc="none", color=color,
+                      label=f"{variant}: no trim (no flutter below)")
+    ax_v.set(xlabel="sigma", ylabel="speed [m/s]")
+    ax_w.set(xlabel="sigma", ylabel="flutter frequency omega_f [rad/s]")
+    for ax in (ax_v, ax_w):
+        ax.grid(True, alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+    fig.suptitle(title)
     fig.tight_layout()
     return _save(fig, path)

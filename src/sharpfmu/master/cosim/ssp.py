@@ -2,7 +2,8 @@
 
 ``write_ssp(path, fmus, dt, start)`` writes ``SystemStructure.ssd`` (one Component per FMU
 with resources/<unit>.fmu as source, a Connector per connected variable and parameter, a
-Connection per output that is an input of another FMU by name, ``sharpfmu.master.cosim.connections``,
+Connection per variable of a port one FMU outputs and another inputs,
+``sharpfmu.master.cosim.links.port_connections``,
 ParameterBindings with every parameter's value) and the FMUs under resources/. The step
 is in the DefaultExperiment's OSP annotation (libcosim's fixed-step algorithm).
 """
@@ -12,7 +13,7 @@ import zipfile
 
 from fmpy import read_model_description
 
-from sharpfmu.master.cosim import connections
+from sharpfmu.master.cosim.links import port_connections
 from sharpfmu.master.cosim.unit import real_names
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -23,7 +24,7 @@ SSD = "SystemStructure.ssd"
 
 
 class _Model:
-    """An FMU's modelDescription with the ``name``/``names`` of a Unit (for ``connections``)."""
+    """An FMU's modelDescription with the ``name``/``names`` of a Unit (for ``port_connections``)."""
 
     def __init__(self, name, path):
         self.name, self.path = name, Path(path)
@@ -55,7 +56,7 @@ def ssd(name, models, dt, start=None):
     root = ET.Element(_q("ssd:SystemStructureDescription"), name=name, version="1.0")
     system = ET.SubElement(root, _q("ssd:System"), name=name)
     elements = ET.SubElement(system, _q("ssd:Elements"))
-    links = connections(models)
+    links = port_connections(models)
     for m in models:
         connected = {n: "output" for src, _, names in links if src is m for n in names}
         connected.update({n: "input" for _, dst, names in links if dst is m for n in names})

@@ -5,7 +5,7 @@ the case about the BeamState ``state`` (clamped, or free flying with frame a at 
 air: v_a = omega_a = 0) under the reference ``loads`` (everything the structure carries
 there, the aerodynamic loads included: they enter the tangent stiffness), and couples them.
 ``clamped_reference`` gives the undeformed or the static aeroelastic reference of a clamped
-case; a trimmed free-flying reference comes from sharpfmu.master.trim (``trim_reference``).
+case; a trimmed free-flying reference comes from sharpfmu.master.analyses.trim (``trim_reference``).
 """
 from dataclasses import replace
 
@@ -16,8 +16,8 @@ from sharpfmu.beam.linear import LinearBeam, thrust_input_loads
 from sharpfmu.beam.state import BeamState
 from sharpfmu.uvlm import UVLM, UVLMInputs
 from sharpfmu.uvlm.linear import LinearUVLM
-from sharpfmu.master.aeroelastic import aero_loads_a, case_uvlm, solve_static_aeroelastic, uvlm_inputs, with_aero
-from sharpfmu.master.linear.system import AeroelasticSystem
+from sharpfmu.master.analyses.aeroelastic import aero_loads_a, case_uvlm, solve_static_aeroelastic, uvlm_inputs, with_aero
+from sharpfmu.master.analyses.linear.system import AeroelasticSystem
 
 
 def flight_params(case, V_inf=None, rho=None, alpha=None):
@@ -65,7 +65,7 @@ def undeformed_model_at(case, rho=None, alpha_inf=None, sigma=None, alpha=None):
 
 def clamped_reference(case, params, dt, sigma=None, deformed=False, settings=None):
     """(state, loads) of a clamped case: undeformed with the steady aerodynamic loads of its
-    lattice, or (``deformed``) the static aeroelastic equilibrium (sharpfmu.master.aeroelastic)."""
+    lattice, or (``deformed``) the static aeroelastic equilibrium (sharpfmu.master.analyses.aeroelastic)."""
     if case.boundary.free_flight:
         raise ValueError(f"{case.name}: a free-flying case is linearised about a trim (trim_reference)")
     model = case.beam_model(sigma)

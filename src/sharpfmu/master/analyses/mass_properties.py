@@ -83,7 +83,7 @@ def rigid_case_text(case_path, out_dir=".", sigma=None) -> str:
     if case.flight.dynamics == "rigid":
         raise ValueError(f"{case_path}: already a rigid case")
     base = Path(os.path.relpath(Path(case_path).resolve(), Path(out_dir).resolve())).as_posix()
-    return (f"# Rigid 6-DOF variant of {Path(case_path).name} (sharpfmu.master.mass_properties.rigid_case_text): the same\n"
+    return (f"# Rigid 6-DOF variant of {Path(case_path).name} (sharpfmu.master.analyses.mass_properties.rigid_case_text): the same\n"
             f"# lifting surfaces, engines and controls; mass, cg and inertia of its beam model.\n"
             f'[case]\nbase = "{base}"\nname = "{case.name}_rigid"\n\n[flight]\ndynamics = "rigid"\n\n'
             + rigid_body_table(mass_properties(case.beam_model(sigma))))

@@ -7,7 +7,7 @@ Fig. 11a), the gust velocity of a ``Gust`` (src/sharpfmu/uvlm/gust.py, averaged 
 frozen reference lattice, as the nonlinear UVLM does on its current one), engine thrust
 from a second ``Commands``. ``respond(system, u, x0, out)`` propagates x^{n+1} = A x^n +
 B u^{n+1} (``AeroelasticSystem.step``) and maps every state to the outputs named as in the
-co-simulation's results (src/sharpfmu/master/simulate.py):
+co-simulation's results (src/sharpfmu/master/studies/simulate.py):
 
 * beam: R_a, Psi, R_a_dot, Psi_dot (n x 3) = reference + ``LinearBeam.increments``;
 * free flight: v_a, omega_a, theta_a (small rotation of frame a, in a) and, through the
@@ -15,7 +15,7 @@ co-simulation's results (src/sharpfmu/master/simulate.py):
 * aerodynamics: the nodal loads F_a, M_a (Eq. 36) = reference + ``AeroelasticSystem.aero_loads``
   (y = C x_A + D u_A of LinearUVLM, u_A from the beam states through T_beam, Eqs. 33-34);
 
-as values (reference + increment), written row by row to ``out``.csv/.h5 (sharpfmu.master.results.History).
+as values (reference + increment), written row by row to ``out``.csv/.h5 (sharpfmu.master.output.results.History).
 ``envelope_rate(t, y)`` measures the growth rate and frequency of an oscillation from its
 successive peaks: for one dominant mode e^{st}, Re s and Im s.
 """
@@ -28,7 +28,7 @@ from scipy.signal import find_peaks
 from sharpfmu.common.rotations import quat_to_rotation
 from sharpfmu.common.validation import finite_array
 from sharpfmu.uvlm.gust import gust_panel_velocity_G
-from sharpfmu.master.results import History
+from sharpfmu.master.output.results import History
 
 
 def gust_velocity(system, gust, t):

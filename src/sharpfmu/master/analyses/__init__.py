@@ -1,0 +1,2 @@
+"""The master's analyses on the unit libraries: static aeroelastic equilibrium, trim, mass
+properties, linear stability and response."""

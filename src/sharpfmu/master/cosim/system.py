@@ -1,0 +1,119 @@
+"""The coupled system of a case's FMUs (Sec. IV.C): ``CoupledSystem(fmus, scheme)``.
+
+One communication step of ``dt`` is one Newmark step of the beam. The units step in the
+order flightdyn, uvlm, beam under a scheme of ``SCHEMES`` (flightdyn first: its commands do
+not depend on the structure and reach the uvlm and beam in the same step); the beam -> uvlm
+link sends the structural predictor ``x + dt x_dot`` of R_a and Psi (``PREDICTED``). The
+units are linked port by port (sharpfmu.master.cosim.links) and initialised together: the
+initial outputs pass on in initialization mode in the order ``INIT_ORDER``.
+"""
+import re
+
+from sharpfmu.common import ports
+from sharpfmu.master.cosim.links import port_links
+from sharpfmu.master.cosim.schemes import SCHEMES, LinearPredictor, StepReport
+from sharpfmu.master.cosim.unit import Unit
+from sharpfmu.master.settings import SimulateSettings
+
+UNIT_ORDER = ("flightdyn", "uvlm", "beam")  # stepping order: commands first, then predictor -> uvlm -> beam
+INIT_ORDER = ("flightdyn", "beam", "uvlm")  # initial outputs passed on in initialization mode
+PREDICTED = ((ports.R_a, ports.R_a_dot), (ports.Psi, ports.Psi_dot))  # beam -> uvlm: value + dt rate
+_INDEX = re.compile(r"^(?P<base>[^\[]+)(\[(?P<index>[\d,]+)\])?$")
+
+
+def _groups(unit):
+    """Real outputs of a unit grouped by base name: [(base, unit string, shape, slice)] and the refs."""
+    groups, names = {}, unit.names("output")
+    for n in names:
+        m = _INDEX.match(n)
+        idx = tuple(int(i) for i in m["index"].split(",")) if m["index"] else ()
+        groups.setdefault(m["base"], []).append(idx)
+    out, start = [], 0
+    for base, indices in groups.items():
+        shape = tuple(max(i[d] for i in indices) for d in range(len(indices[0]))) or (1,)
+        out.append((base, unit.variables[names[start]].unit or "1", shape, slice(start, start + len(indices))))
+        start += len(indices)
+    return out, unit.refs(names)
+
+
+class CoupledSystem:
+    """The case's FMUs as Units, linked port by port, initialised together, advanced by a scheme.
+
+    ``fmus`` {unit: path}; ``scheme`` a key of SCHEMES; ``start`` {unit: {name: value}};
+    ``predictor``: extrapolate the beam -> uvlm link; ``tol``, ``max_passes``: strong coupling
+    (defaults: sharpfmu.master.settings.SimulateSettings).
+    """
+
+    def __init__(self, fmus, scheme=SimulateSettings.scheme, start=None, predictor=SimulateSettings.predictor, t0=0.0,
+                 tol=SimulateSettings.tolerance, max_passes=SimulateSettings.max_passes):
+        if scheme not in SCHEMES:
+            raise ValueError(f"scheme: expected one of {', '.join(SCHEMES)}, got {scheme!r}")
+        self.units = {u: Unit(fmus[u], u) for u in UNIT_ORDER if u in fmus}
+        units = list(self.units.values())
+        try:
+            self.links = port_links(units)
+            self._initialize(t0, start or {})
+        except Exception:
+            self.close()
+            raise
+        link = {(ln.src.name, ln.dst.name): ln for ln in self.links}
+        predictors = {link["beam", "uvlm"]: LinearPredictor(link["beam", "uvlm"], PREDICTED)} \
+            if predictor and ("beam", "uvlm") in link else {}
+        options = {"relaxed": link["uvlm", "beam"], "tol": tol, "max_passes": max_passes} if scheme == "strong" else {}
+        self.scheme = SCHEMES[scheme](units, self.links, predictors=predictors, **options)
+        self.groups = {u: _groups(unit) for u, unit in self.units.items()}
+        self.keys = [(u, g[0]) for u, (groups, _) in self.groups.items() for g in groups]  # of columns()
+
+    def _initialize(self, t0, start):
+        for name, unit in self.units.items():
+            unit.enter_initialization(t0, start.get(name))
+        _check_single_source(self.links)
+        for src in INIT_ORDER:
+            for ln in self.links:
+                if ln.src.name == src:
+                    ln.transfer()
+        for unit in self.units.values():
+            unit.fmu.exitInitializationMode()
+
+    def step(self, t, dt) -> StepReport:
+        return self.scheme.step(t, dt)
+
+    def columns(self):
+        """(name, unit, shape) of every recorded output, (unit, base name) as ``keys``; a name two
+        units output is prefixed 'unit.'."""
+        count = {}
+        for groups, _ in self.groups.values():
+            for base, *_ in groups:
+                count[base] = count.get(base, 0) + 1
+        return [(base if count[base] == 1 else f"{u}.{base}", unit_str, shape)
+                for u, (groups, _) in self.groups.items() for base, unit_str, shape, _ in groups]
+
+    def outputs(self):
+        """{unit: {base name: array of its shape}} of the current outputs (one getReal per unit)."""
+        out = {}
+        for u, (groups, refs) in self.groups.items():
+            v = self.units[u].get(refs)
+            out[u] = {base: v[sl].reshape(shape) for base, _, shape, sl in groups}
+        return out
+
+    def close(self):
+        for unit in self.units.values():
+            unit.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _check_single_source(links):
+    """Refuse an input that two units output (e.g. v_a from a rigid flightdyn and a beam)."""
+    seen = {}
+    for ln in links:
+        for name in ln.dst_names:
+            key = (ln.dst.name, name)
+            if key in seen:
+                raise ValueError(f"{ln.dst.name} input {name!r} is an output of both {seen[key]} and {ln.src.name}: "
+                                 "a rigid case ([flight] dynamics = 'rigid') runs uvlm + flightdyn without a beam")
+            seen[key] = ln.src.name

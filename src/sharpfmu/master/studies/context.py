@@ -1,0 +1,38 @@
+"""What every study of a run is given: the ``RunContext`` (case, results folder, options), and
+``RunError``. Each study returns its own frozen result; the runner (sharpfmu.master.run) hands
+the ones a later study needs to it explicitly."""
+from dataclasses import dataclass
+from pathlib import Path
+
+from sharpfmu.master.case import Case
+
+
+class RunError(RuntimeError):
+    """A study could not be completed; the message names the study, step and time."""
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """Options of a run: stiffness scale ``sigma`` (None: the case's); ``tip``: node index recorded
+    as R_tip (sharpfmu.master.settings.tip_node); ``t_end``: dynamic end-time override [s] or None;
+    ``quiet``: no progress bar; ``plots``: write plots; ``workers``, ``scheduler``: where a sweep's
+    points run (sharpfmu.master.sweep.make_executor)."""
+    sigma: float | None = None
+    tip: int = -1
+    t_end: float | None = None
+    quiet: bool = True
+    plots: bool = True
+    workers: int | None = None
+    scheduler: str | None = None
+
+
+@dataclass(frozen=True)
+class RunContext:
+    """A run: the ``case``, the results folder ``out`` (exists), the ``options``."""
+    case: Case
+    out: Path
+    options: RunOptions = RunOptions()
+
+    def model(self):
+        """The case's BeamModel with this run's stiffness scale."""
+        return self.case.beam_model(self.options.sigma)
