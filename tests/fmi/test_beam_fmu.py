@@ -215,7 +215,7 @@ def test_resources_hold_the_beam_params_document_only(built, tmp_path):
     its DefaultExperiment step is that document's step_size."""
     for name, dt in (("cantilever", DEFAULT_STEP), ("frame_table1", 0.01)):
         case = load_case(CASES / f"{name}.toml")
-        assert communication_step(case) == (None if name == "cantilever" else dt)
+        assert communication_step(case) == dt
         with zipfile.ZipFile(built[name]) as z:
             data = [n for n in z.namelist() if n.startswith("resources/") and n.endswith((".json", ".toml"))]
             assert data == ["resources/beam.json"]

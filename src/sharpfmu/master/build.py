@@ -6,7 +6,6 @@ into a folder and returns (slave class, resource files). The FMU's model name, w
 names its binary and entry module, is ``<case name>_<unit>`` so that the FMUs of
 different cases and units can live in one process (docs/fmi.md).
 """
-import json
 from pathlib import Path
 import re
 import shutil
@@ -20,15 +19,14 @@ from sharpfmu.flightdyn import fmu as flightdyn_fmu, io as flightdyn_io
 from sharpfmu.common.fmi import build_fmu
 from sharpfmu.master.case import load_case
 from sharpfmu.master.case.flight import flight_params
-from sharpfmu.master.case.case import write_document
 from sharpfmu.master.cosim.ssp import write_ssp
 
 
 def _beam(case, case_path, data_dir, tip=None):
-    """Beam FMU: its BeamParams document (sharpfmu.beam.io), step size ``communication_step``
-    (else DEFAULT_STEP), tip node ``tip`` (a node reference, default the last node)."""
+    """Beam FMU: its BeamParams document (sharpfmu.beam.io) at the communication step, tip node
+    ``tip`` (a node reference, default the last node)."""
     path = data_dir / beam_fmu.PARAMS_FILE
-    beam_io.write(case.beam_params(communication_step(case) or DEFAULT_STEP, tip), path)
+    beam_io.write(case.beam_params(communication_step(case), tip), path)
     return beam_fmu.BeamSlave, [path]
 
 
@@ -42,11 +40,7 @@ def _uvlm(case, case_path, data_dir):
 def _flightdyn(case, case_path, data_dir, dynamics=None):
     """flightdyn FMU: its parameter document (sharpfmu.flightdyn.io) with the case's communication
     step and the mode (``dynamics``, default [flight] dynamics)."""
-    step_size = communication_step(case)
-    if step_size is None:
-        raise ValueError(f"case {case.name!r}: no communication step for the flightdyn FMU "
-                         "(give [study.simulate] dt or [study.dynamic] dt)")
-    path = flightdyn_io.write(flight_params(case, step_size, dynamics), data_dir / flightdyn_fmu.DOCUMENT)
+    path = flightdyn_io.write(flight_params(case, communication_step(case), dynamics), data_dir / flightdyn_fmu.DOCUMENT)
     return flightdyn_fmu.FlightDynamicsSlave, [path]
 
 
@@ -80,10 +74,12 @@ DEFAULT_STEP = 0.01  # s, the communication step of a case without dt, dynamic s
 
 
 def communication_step(case, dt=None):
-    """``dt``, else [study.simulate] dt, else [study.dynamic] dt, else the aero step [s] (None if none)."""
+    """The communication step of a case [s], the one rule every unit and the SSP file follow:
+    ``dt``, else [study.simulate] dt, else [study.dynamic] dt, else the aero step (a wake panel
+    per chordwise panel), else DEFAULT_STEP."""
     dynamic = case.study.dynamic
     return dt or case.study.simulate.dt or (dynamic.dt if dynamic else None) or \
-        (case.aero.step_size(case.surfaces) if case.surfaces else None)
+        (case.aero.step_size(case.surfaces) if case.surfaces else DEFAULT_STEP)
 
 
 def build_case(case_path, out_dir, tip=None) -> dict:

@@ -1,5 +1,4 @@
 """The ``Case``: a validated case file and the library objects built from it."""
-import json
 import tomllib
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -168,10 +167,9 @@ def load_case(path):
 
 
 def read_document(path, _chain=()):
-    """The case file at ``path`` as one dict: TOML, or JSON (a document ``write_document``
-    wrote). ``[case] base = "other.toml"`` (relative to this file) reads that case first
-    and merges this one over it: tables merge key by key, everything else (values,
-    arrays, arrays of tables) replaces the base's."""
+    """The case file (TOML) at ``path`` as one dict. ``[case] base = "other.toml"`` (relative to
+    this file) reads that case first and merges this one over it: tables merge key by key,
+    everything else (values, arrays, arrays of tables) replaces the base's."""
     path = Path(path).resolve()
     if path in _chain:
         raise CaseError(f"{path}: case.base: the bases form a cycle ({' -> '.join(p.name for p in _chain + (path,))})")
@@ -180,20 +178,15 @@ def read_document(path, _chain=()):
     except OSError as exc:
         raise CaseError(f"{path}: cannot read the case file: {exc.strerror}") from None
     try:
-        data = json.loads(text) if path.suffix == ".json" else tomllib.loads(text)
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
-        raise CaseError(f"{path}: not valid {'JSON' if path.suffix == '.json' else 'TOML'}: {exc}") from None
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"{path}: not valid TOML: {exc}") from None
     base = data.get("case", {}).pop("base", None)
     if base is None:
         return data
     if not isinstance(base, str):
         raise CaseError(f"{path}: case.base: expected a file name, got {base!r}")
     return _merged(read_document(path.parent / base, _chain + (path,)), data)
-
-
-def write_document(case_path, out_path):
-    """Write the case file ``case_path``, bases merged in, as one self-contained JSON document."""
-    Path(out_path).write_text(json.dumps(read_document(case_path), indent=1))
 
 
 def _merged(base, over):

@@ -67,8 +67,8 @@ def _time_grid(case, dt, t_end):
     d = case.study.dynamic
     dt = communication_step(case, dt)
     t_end = t_end or case.study.simulate.t_end or (d.t_end if d else None)
-    if dt is None or t_end is None:
-        raise RunError(f"simulate: {case.name} has no [study.dynamic]: give dt and t_end")
+    if t_end is None:
+        raise RunError(f"simulate: {case.name} has no [study.dynamic] or [study.simulate] t_end: give t_end")
     return dt, int(np.ceil(t_end / dt - 1e-9))
 
 
