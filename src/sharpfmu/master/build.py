@@ -24,7 +24,7 @@ from sharpfmu.master.cosim.ssp import write_ssp
 
 def _beam(case, case_path, data_dir, tip=None):
     """Beam FMU: its BeamParams document (sharpfmu.beam.io) at the communication step, tip node
-    ``tip`` (a node reference, default the last node)."""
+    ``tip`` (a node reference, default sharpfmu.master.settings.tip_node)."""
     path = data_dir / beam_fmu.PARAMS_FILE
     beam_io.write(case.beam_params(communication_step(case), tip), path)
     return beam_fmu.BeamSlave, [path]

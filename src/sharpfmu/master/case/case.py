@@ -22,6 +22,7 @@ from sharpfmu.master.case.sections import parse_section
 from sharpfmu.master.case.structure import Structure, build_structure
 from sharpfmu.master.case.surfaces import parse_surfaces
 from sharpfmu.master.case.study import DynamicSettings, Study, parse_study
+from sharpfmu.master.settings import tip_node
 
 
 # top-level tables of a case file, in the order they are read
@@ -132,7 +133,7 @@ class Case:
         """The beam unit's BeamParams (sharpfmu.beam.params): the unscaled model and the case's sigma,
         loads, histories, engines, gravity, the Newmark settings of [study.dynamic] (its defaults
         without one), the static start of [study.static]; ``step_size`` [s] the communication step,
-        ``tip`` a node reference (default the last node)."""
+        ``tip`` a node reference (default: sharpfmu.master.settings.tip_node)."""
         dynamic = self.study.dynamic or DynamicSettings(dt=step_size, t_end=step_size)
         static = self.study.static
         return BeamParams(model=self._unscaled_model(), sigma=self.structure.stiffness_scale,
@@ -141,7 +142,7 @@ class Case:
                           newmark=dynamic.newmark(),
                           static_start=StaticStart(False, static.load_steps,
                                                    NewtonSettings(static.tolerance, static.max_iterations)),
-                          tip_node=None if tip is None else self.node(tip), step_size=step_size)
+                          tip_node=tip_node(self, tip), step_size=step_size)
 
     def uvlm_params(self):
         """sharpfmu.uvlm UVLMParams of the surfaces on the reference beam nodes (case's [aero])."""
