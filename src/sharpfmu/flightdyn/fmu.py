@@ -38,7 +38,7 @@ class FlightDynamicsSlave(SharpSlave):
         self.params = p = read(self.resource(DOCUMENT))
         type(self).step_size = p.step_size
         self.sizes = {ports.CONTROLS: len(p.controls), ports.ENGINES: len(p.propulsion)}
-        self.delta_names = [ports.control(c.name).name for c in p.controls]
+        self.control_ports = [ports.control(c.name) for c in p.controls]
         self.parameter("altitude_0", p.altitude_0, unit="m", description="geometric altitude of the origin of G")
         self.parameter("isa", p.rho is None, type=bool,
                        description="density from the ISA 1976 at altitude_0 + p_G[3] (else the constant rho)")
@@ -55,8 +55,7 @@ class FlightDynamicsSlave(SharpSlave):
                 self.output_port(port)
             else:
                 self.input_port(port, description=f"{port.description} (beam FMU output {port.name})")
-        for c in p.controls:
-            port = ports.control(c.name)
+        for port in self.control_ports:
             self.output_port(port, description=f"commanded {port.description} (UVLM FMU input {port.name})")
         if p.propulsion:
             names = ", ".join(f"{k + 1}: {c.name}" for k, c in enumerate(p.propulsion))
@@ -148,8 +147,8 @@ class FlightDynamicsSlave(SharpSlave):
             for port in ports.FRAME_MOTION:
                 getattr(io, port.name)[...] = getattr(out.frame, port.name)
             io.midpoint_iterations[...] = out.midpoint_iterations
-        for name, value in zip(self.delta_names, out.delta):
-            getattr(io, name)[...] = value
+        for port, value in zip(self.control_ports, out.delta):
+            getattr(io, port.name)[...] = value
         if self.params.propulsion:
             io.thrust[...] = out.thrust
         io.rho[...] = out.rho

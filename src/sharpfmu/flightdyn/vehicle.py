@@ -34,6 +34,8 @@ class FlightDynamics:
     """Flight-dynamics library object of one vehicle (``params``: FlightParams)."""
 
     def __init__(self, params: FlightParams, inputs0: FlightInputs | None = None, t0: float = 0.0):
+        """Start at time t0: flexible, at the frame motion of ``inputs0`` (default at rest);
+        rigid, at the initial state of ``params`` (``inputs0`` unused)."""
         self.params = params
         self.controls = commands(params.controls)
         self.propulsion = params.propulsion_model()
