@@ -254,7 +254,8 @@ def test_beam_params_of_a_case():
     """Case.beam_params: the unscaled model, the case's loads, histories, engines and settings."""
     case = load_case(CASES / "frame_table1.toml")
     p = case.beam_params(0.01)
-    assert p.free_flight and p.name == "frame_table1" and p.step_size == 0.01 and p.tip_node == 24
+    assert p.free_flight and p.name == "frame_table1" and p.step_size == 0.01
+    assert p.tip_node == case.loads[0].node == 4  # settings.tip_node: the first load's node
     assert p.loads == case.loads and p.histories is case.histories and p.sigma == case.structure.stiffness_scale
     np.testing.assert_array_equal(p.model.scaled(p.sigma).S, case.beam_model().S)
     assert p.newmark == case.study.dynamic.newmark()
