@@ -101,10 +101,10 @@ def _set(data, path, value):
     ("params.gust.kind", "ramp", "gust kind must be '1-cos' or 'sharp', got 'ramp'"),
     ("params.gust.direction_G", [0.0, 1.0], r"gust direction_G: expected shape \(3,\), got \(2,\)"),
     ("params.R0_a[2][1]", float("nan"), "R0_a: contains NaN or inf"),
-    ("params.ref_point_a", [[0.0, 0.0, 0.0]], "params.ref_point_a: expected a 1-d array of numbers"),
-    ("params.surfaces[0].xi_a[1]", [[0.0, 0.0]], r"params.surfaces\[0\].xi_a: expected a 3-d array of numbers"),
+    ("params.ref_point_a", [[0.0, 0.0, 0.0]], r"ref_point_a: expected shape \(3,\), got \(1, 3\)"),
+    ("params.surfaces[0].xi_a[1]", [[0.0, 0.0]], r"params.surfaces\[0\].xi_a: expected a \(nested\) list of numbers"),
     ("params.surfaces[1].node_indices", [5.0, 6.0, 7.0, 8.0],
-     r"params.surfaces\[1\].node_indices: expected a 1-d array of integers"),
+     r"params.surfaces\[1\].node_indices: expected a \(nested\) list of integers"),
     ("params.surfaces[1].node_indices", [5, 6, 7, 9], "surface 'tail' node_indices must be 4 valid node numbers"),
     ("params.surfaces[1].control_index", -2, "surface 'tail' control_index must be >= -1"),
     ("params.surfaces[0].ref_area", -1.0, "surface 'wing' ref_area and ref_chord must be finite and >= 0"),
@@ -129,7 +129,7 @@ def test_bad_document_is_refused_naming_the_field(tmp_path, path, value, message
 
 
 def test_unreadable_or_foreign_files_are_refused(tmp_path):
-    with pytest.raises(ValueError, match="cannot read the uvlm document"):
+    with pytest.raises(ValueError, match="absent.json: cannot read the document"):
         io.read(tmp_path / "absent.json")
     (tmp_path / "text.json").write_text("[aero]\nV_inf = 10\n")
     with pytest.raises(ValueError, match="not valid JSON"):
