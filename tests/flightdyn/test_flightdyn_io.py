@@ -78,23 +78,23 @@ DELETE = object()
 
 @pytest.mark.parametrize("key, value, match", [
     ("format", "sharpfmu.beam/1", "format: expected 'sharpfmu.flightdyn/1'"),
-    ("step_size", DELETE, "flightdyn.step_size: missing"),
-    ("stepsize", 0.01, "flightdyn: unknown key 'stepsize'"),
+    ("step_size", DELETE, "step_size: missing"),
+    ("stepsize", 0.01, "stepsize: unknown key"),
     ("dynamics", "elastic", "dynamics: 'elastic' is not one of flexible, rigid"),
     ("step_size", -0.01, "step_size: must be > 0"),
-    ("rho", "dense", "rho: expected a finite number"),
+    ("rho", "dense", "rho: expected a number"),
     ("gravity", 1, "gravity: expected true or false"),
-    ("controls", {"elevator": 0.0}, "controls: expected a list of channels"),
-    ("controls.0.trim", "0.1", r"controls\[0\]: trim: expected a finite number"),
-    ("controls.0.flap", 1.0, r"controls\[0\]: unknown key 'flap'"),
-    ("controls.0.schedule.kind", "sine", r"controls\[0\].schedule: kind: 'sine' is not one of"),
-    ("controls.0.schedule.duration", 0.0, r"controls\[0\].schedule: duration: must be > 0"),
+    ("controls", {"elevator": 0.0}, "controls: expected a list"),
+    ("controls.0.trim", "0.1", r"controls\[0\].trim: expected a number"),
+    ("controls.0.flap", 1.0, r"controls\[0\].flap: unknown key"),
+    ("controls.0.schedule.kind", "sine", r"controls\[0\].schedule.kind: 'sine' is not one of"),
+    ("controls.0.schedule.duration", 0.0, r"controls\[0\].schedule.duration: must be > 0"),
     ("propulsion.1.schedule.start", DELETE, r"propulsion\[1\].schedule.start: missing"),
     ("propulsion.1.name", "left", "propulsion: channel names repeat"),
     ("engine_position_a", [[0.0, 0.0, 0.0]], r"engine_position_a: expected shape \(2, 3\)"),
     ("engine_direction_a.1", [0.0, 0.0, 0.0], "engine_direction_a: .*engine 1 has a zero direction"),
     ("rigid_body.mass", -30.0, "rigid_body: RigidBodyParams.mass must be > 0"),
-    ("rigid_body.J", [[1.0]], "rigid_body: unknown key 'J'"),
+    ("rigid_body.J", [[1.0]], "rigid_body.J: unknown key"),
     ("rigid_body", None, "rigid_body: the rigid mode needs"),
     ("v_a_0", [0.0, 0.0], r"v_a_0: expected shape \(3,\)"),
     ("altitude_0", 90000.0, "altitude_0: altitude 90000.0 m is outside"),
@@ -115,5 +115,5 @@ def test_non_finite_and_non_json_are_refused(tmp_path):
     with pytest.raises(ValueError, match="altitude_0: expected a finite number, got nan"):
         io.read(path)
     path.write_text("{not json")
-    with pytest.raises(ValueError, match="flightdyn document .*flightdyn.json: Expecting property name"):
+    with pytest.raises(ValueError, match="flightdyn.json: not valid JSON: Expecting property name"):
         io.read(path)
