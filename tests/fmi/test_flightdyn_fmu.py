@@ -187,3 +187,16 @@ def test_conformance_checker(built, mode):
     run = subprocess.run([sys.executable, str(CHECKER), str(built[mode][1]), "--dt", str(DT)],
                          capture_output=True, text=True, timeout=600)
     assert run.returncode == 0 and "FAIL" not in run.stdout, run.stdout + run.stderr
+
+
+def test_a_vehicle_without_controls_or_engines_runs(tmp_path):
+    """The free-flying Table 1 frame has neither control surfaces nor engines: its flightdyn FMU
+    declares no channel parameters and still initialises and steps (each doStep OK), its
+    altitude that of the frame input: altitude_0 + p_G[3]."""
+    path = Path(__file__).resolve().parents[2] / "cases" / "frame_table1.toml"
+    fmu = build_unit(load_case(path), path, "flightdyn", tmp_path)
+    u = Instance(str(fmu), start={"altitude_0": 1000.0, "p_G[3]": 5.0})
+    assert not any(n.startswith(("delta_", "thrust")) for n in u.vr)
+    u.step(0.01, 3)  # raises FMICallException unless every doStep returns OK
+    assert u.real("altitude", "v_G[3]", "euler[2]") == [1005.0, 0.0, 0.0]
+    u.close()

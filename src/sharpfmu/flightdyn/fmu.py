@@ -103,7 +103,10 @@ class FlightDynamicsSlave(SharpSlave):
 
     # ---- library ----------------------------------------------------------------------------
     def channels(self, prefix, channels):
-        """The channels with their trim and schedule from the FMU parameters <prefix>_trim, ..."""
+        """The channels with their trim and schedule from the FMU parameters <prefix>_trim, ...
+        (none declared without channels)."""
+        if not channels:
+            return ()
         trim, kind, amplitude, t0, T = (getattr(self.io, f"{prefix}_{p}") for p in ("trim", "schedule", "amplitude",
                                                                                     "t0", "T"))
         result = []
