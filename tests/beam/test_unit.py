@@ -102,7 +102,7 @@ def _mutate(doc, path, value):
 @pytest.mark.parametrize("path, value, message", [
     (("format",), "beam/0", "format: expected 'sharpfmu.beam.BeamParams/1'"),
     (("sigma",), KeyError, "sigma: missing"),
-    (("sigma",), -1.0, "sigma: stiffness scale must be finite and > 0"),
+    (("sigma",), -1.0, "sigma: must be > 0"),
     (("sigma",), "1", "sigma: expected a number"),
     (("spin",), 1.0, "spin: unknown key"),
     (("free_flight",), 1, "free_flight: expected true or false"),
@@ -115,18 +115,18 @@ def _mutate(doc, path, value):
     (("loads", 1, "values"), [1.0, 2.0], "loads[1].values: expected shape (6,)"),
     (("loads", 2, "history"), "gust", "loads[2].history: unknown history 'gust'"),
     (("loads", 3, "node"), 9, "loads[3].node: no node 9 (the model has 9)"),
-    (("histories", "r", "duration"), 0.0, "histories.r.duration: must be finite and > 0"),
+    (("histories", "r", "duration"), 0.0, "histories.r.duration: must be > 0"),
     (("histories", "s", "kind"), "spline", "histories.s.kind: must be one of 'constant'"),
     (("histories", "tab", "time"), [0.0, 0.1, 0.1], "histories.tab.time: times must be strictly increasing"),
     (("histories", "tab", "values"), [0.0, 1.0], "histories.tab.values: expected shape (3,)"),
     (("engines", 0, "direction"), [0.0, 0.0, 2.0], "engines[0].direction: must be a unit vector"),
-    (("engines", 0, "node"), -1, "engines[0].node: expected a node index >= 0"),
+    (("engines", 0, "node"), -1, "engines[0].node: expected an integer >= 0"),
     (("gravity", "g_G"), [0.0, 0.0], "gravity.g_G: expected shape (3,)"),
     (("newmark", "alpha"), 0.5, "newmark.alpha: Newmark damping must be in [0, 0.5)"),
     (("newmark", "newton", "max_iter"), 0, "newmark.newton.max_iter: must be >= 1"),
     (("static_start", "load_steps"), 0, "static_start.load_steps: expected an integer >= 1"),
-    (("tip_node",), 9, "tip_node: expected a node index in 0..8"),
-    (("step_size",), 0.0, "step_size: must be finite and > 0"),
+    (("tip_node",), 9, "tip_node: expected an integer 0..8"),
+    (("step_size",), 0.0, "step_size: must be > 0"),
 ])
 def test_bad_document_names_the_field(tmp_path, path, value, message):
     doc = beam_io.to_document(clamped_params())

@@ -12,16 +12,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sharpfmu.common.validation import finite_array
+from sharpfmu.common.validation import finite_array, finite_number
 
 
 def _tau(t, start, duration):
     return np.clip((np.asarray(t, float) - start) / duration, 0.0, 1.0)
-
-
-def _finite(name, value):
-    if not np.isfinite(value):
-        raise ValueError(f"{name}: must be finite, got {value}")
 
 
 @dataclass(frozen=True)
@@ -35,7 +30,7 @@ class Step:
     start: float = 0.0
 
     def __post_init__(self):
-        _finite("start", self.start)
+        finite_number("start", self.start)
 
     def factor(self, t):
         return (np.asarray(t, float) >= self.start).astype(float)
@@ -47,9 +42,8 @@ class Ramp:
     duration: float
 
     def __post_init__(self):
-        _finite("start", self.start)
-        if not (np.isfinite(self.duration) and self.duration > 0):
-            raise ValueError(f"duration: must be finite and > 0, got {self.duration}")
+        finite_number("start", self.start)
+        finite_number("duration", self.duration, positive=True)
 
     def factor(self, t):
         return _tau(t, self.start, self.duration)

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from sharpfmu.common.validation import finite_array
+from sharpfmu.common.validation import finite_array, finite_number, flag, index
 
 # load frame -> BeamLoads field: dead in a, dead in G, follower in B (the node triad)
 LOAD_FRAMES = {"a": "dead_a", "G": "dead_G", "B": "follower_B"}
@@ -67,12 +67,6 @@ class BeamLoads:
         return arr if arr.shape[0] else np.zeros((n_nodes, 6))
 
 
-def _node(node):
-    if isinstance(node, bool) or not isinstance(node, (int, np.integer)) or node < 0:
-        raise ValueError(f"node: expected a node index >= 0, got {node!r}")
-    return int(node)
-
-
 @dataclass(frozen=True)
 class NodalLoad:
     """Force [N] and moment [N m] (``values`` = (Fx, Fy, Fz, Mx, My, Mz)) at ``node`` in
@@ -84,7 +78,7 @@ class NodalLoad:
     history: str = "constant"
 
     def __post_init__(self):
-        object.__setattr__(self, "node", _node(self.node))
+        object.__setattr__(self, "node", index("node", self.node))
         if self.frame not in LOAD_FRAMES:
             raise ValueError(f"frame: must be one of {', '.join(map(repr, LOAD_FRAMES))}, got {self.frame!r}")
         object.__setattr__(self, "values", finite_array("values", self.values, (6,)))
@@ -99,9 +93,7 @@ class Gravity:
     g_G: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, -9.80665]))
 
     def __post_init__(self):
-        if not isinstance(self.enabled, (bool, np.bool_)):
-            raise ValueError(f"enabled: expected true or false, got {self.enabled!r}")
-        object.__setattr__(self, "enabled", bool(self.enabled))
+        object.__setattr__(self, "enabled", flag("enabled", self.enabled))
         object.__setattr__(self, "g_G", finite_array("g_G", self.g_G, (3,)))
 
 
@@ -118,14 +110,13 @@ class Engine:
     thrust: float
 
     def __post_init__(self):
-        object.__setattr__(self, "node", _node(self.node))
+        object.__setattr__(self, "node", index("node", self.node))
         d = finite_array("direction", self.direction, (3,))
         if abs(np.linalg.norm(d) - 1.0) > 1e-12:
             raise ValueError(f"direction: must be a unit vector, got {d.tolist()}")
         object.__setattr__(self, "direction", d)
         object.__setattr__(self, "offset", finite_array("offset", self.offset, (3,)))
-        if not np.isfinite(self.thrust):
-            raise ValueError(f"thrust: must be finite, got {self.thrust}")
+        finite_number("thrust", self.thrust)
 
     def follower_load(self, thrust):
         """Force and moment (6,) in the node triad for a thrust [N]."""

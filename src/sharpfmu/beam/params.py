@@ -14,16 +14,7 @@ from sharpfmu.beam.histories import Constant, HISTORY_KINDS
 from sharpfmu.beam.loads import Engine, Gravity, NodalLoad
 from sharpfmu.beam.model import BeamModel
 from sharpfmu.beam.newton import NewtonSettings
-from sharpfmu.common.validation import finite_array
-
-
-def _flag(name, value):
-    if not isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name}: expected true or false, got {value!r}")
-
-
-def _is_integer(value):
-    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+from sharpfmu.common.validation import finite_array, finite_number, flag, index
 
 
 @dataclass(frozen=True)
@@ -35,9 +26,8 @@ class StaticStart:
     newton: NewtonSettings = NewtonSettings(tol=1e-6, max_iter=50)
 
     def __post_init__(self):
-        _flag("enabled", self.enabled)
-        if not _is_integer(self.load_steps) or self.load_steps < 1:
-            raise ValueError(f"load_steps: expected an integer >= 1, got {self.load_steps!r}")
+        flag("enabled", self.enabled)
+        index("load_steps", self.load_steps, minimum=1)
 
 
 @dataclass(frozen=True)
@@ -75,10 +65,9 @@ class BeamParams:
         if not isinstance(self.model, BeamModel):
             raise ValueError(f"model: expected a BeamModel, got {type(self.model).__name__}")
         n = self.model.n_nodes
-        if isinstance(self.sigma, bool) or not (np.isfinite(self.sigma) and self.sigma > 0):
-            raise ValueError(f"sigma: stiffness scale must be finite and > 0, got {self.sigma}")
-        _flag("free_flight", self.free_flight)
-        _flag("case_loads", self.case_loads)
+        finite_number("sigma", self.sigma, positive=True)
+        flag("free_flight", self.free_flight)
+        flag("case_loads", self.case_loads)
         if self.free_flight and not self.model.clamped:
             raise ValueError("free_flight: needs a reference node in model.clamped to attach frame a to")
         for name, value in self.histories.items():
@@ -102,11 +91,8 @@ class BeamParams:
                 raise ValueError(f"{name}: expected a {cls.__name__}, got {type(getattr(self, name)).__name__}")
         if self.tip_node is None:
             object.__setattr__(self, "tip_node", n - 1)
-        if not _is_integer(self.tip_node) or not 0 <= self.tip_node < n:
-            raise ValueError(f"tip_node: expected a node index in 0..{n - 1}, got {self.tip_node!r}")
-        object.__setattr__(self, "tip_node", int(self.tip_node))
-        if isinstance(self.step_size, bool) or not (np.isfinite(self.step_size) and self.step_size > 0):
-            raise ValueError(f"step_size: must be finite and > 0, got {self.step_size}")
+        object.__setattr__(self, "tip_node", index("tip_node", self.tip_node, n))
+        finite_number("step_size", self.step_size, positive=True)
 
     @property
     def name(self):

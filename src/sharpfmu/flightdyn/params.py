@@ -7,11 +7,9 @@ step, ``FlightOutputs`` the outputs at its end. Frames: G inertial (z up), a bod
 every array name carries its frame. SI units.
 """
 from dataclasses import dataclass, field
-import numbers
-
 import numpy as np
 
-from sharpfmu.common.validation import finite_array
+from sharpfmu.common.validation import finite_array, finite_number, flag
 from sharpfmu.flightdyn.atmosphere import Atmosphere
 from sharpfmu.flightdyn.kinematics import Inertial
 from sharpfmu.flightdyn.propulsion import Propulsion
@@ -19,13 +17,6 @@ from sharpfmu.flightdyn.rigid_body import RigidBodyParams, RigidState
 from sharpfmu.flightdyn.schedules import KINDS, Commands
 
 DYNAMICS = ("flexible", "rigid")  # frame a from the beam / from the rigid 6-DOF
-
-
-def _number(name, value) -> float:
-    """``value`` as a finite float, or ValueError naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not np.isfinite(value):
-        raise ValueError(f"{name}: expected a finite number, got {value!r}")
-    return float(value)
 
 
 def _array(name, value, shape) -> np.ndarray:
@@ -50,9 +41,7 @@ class Schedule:
         if self.kind not in KINDS:
             raise ValueError(f"kind: {self.kind!r} is not one of {', '.join(KINDS)}")
         for name in ("amplitude", "start", "duration"):
-            object.__setattr__(self, name, _number(name, getattr(self, name)))
-        if self.duration <= 0:
-            raise ValueError(f"duration: must be > 0, got {self.duration:g}")
+            object.__setattr__(self, name, finite_number(name, getattr(self, name), positive=name == "duration"))
 
 
 @dataclass(frozen=True)
@@ -65,7 +54,7 @@ class Channel:
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
             raise ValueError(f"name: expected a non-empty string, got {self.name!r}")
-        object.__setattr__(self, "trim", _number("trim", self.trim))
+        object.__setattr__(self, "trim", finite_number("trim", self.trim))
         if not isinstance(self.schedule, Schedule):
             raise ValueError(f"schedule: expected a Schedule, got {type(self.schedule).__name__}")
 
@@ -119,14 +108,10 @@ class FlightParams:
             raise ValueError(f"case: expected a string, got {self.case!r}")
         if self.dynamics not in DYNAMICS:
             raise ValueError(f"dynamics: {self.dynamics!r} is not one of {', '.join(DYNAMICS)}")
-        object.__setattr__(self, "step_size", _number("step_size", self.step_size))
-        if self.step_size <= 0:
-            raise ValueError(f"step_size: must be > 0, got {self.step_size:g}")
-        object.__setattr__(self, "altitude_0", _number("altitude_0", self.altitude_0))
+        object.__setattr__(self, "step_size", finite_number("step_size", self.step_size, positive=True))
+        object.__setattr__(self, "altitude_0", finite_number("altitude_0", self.altitude_0))
         if self.rho is not None:
-            object.__setattr__(self, "rho", _number("rho", self.rho))
-            if self.rho <= 0:
-                raise ValueError(f"rho: must be > 0 (or None for the ISA), got {self.rho:g}")
+            object.__setattr__(self, "rho", finite_number("rho", self.rho, positive=True))
         for group in ("controls", "propulsion"):
             channels = tuple(getattr(self, group))
             for k, c in enumerate(channels):
@@ -151,9 +136,7 @@ class FlightParams:
             raise ValueError("rigid_body: the rigid mode needs the mass, cg and inertia (got None)")
         for name in ("v_a_0", "omega_a_0", "attitude_0", "p_G_0", "g_G"):
             object.__setattr__(self, name, _array(name, getattr(self, name), (3,)))
-        if not isinstance(self.gravity, (bool, np.bool_)):
-            raise ValueError(f"gravity: expected true or false, got {self.gravity!r}")
-        object.__setattr__(self, "gravity", bool(self.gravity))
+        object.__setattr__(self, "gravity", flag("gravity", self.gravity))
         try:
             self.atmosphere().density(self.altitude_0 + self.p_G_0[2])
         except ValueError as exc:
