@@ -112,3 +112,23 @@ def test_the_tip_node_rule():
                              node=lambda ref: {"wing.mid": 2}[ref])
     assert tip_node(loaded) == 4 and tip_node(loaded, "wing.mid") == 2
     assert tip_node(SimpleNamespace(loads=[], structure=SimpleNamespace(n_nodes=9))) == 8
+
+
+def test_an_input_fed_by_two_units_is_refused_where_the_links_are_made():
+    """A rigid flightdyn and a beam both output v_a: port_connections (used by the coupled system
+    and the SSP export alike) refuses the uvlm input with two sources, naming both."""
+    beam = FakeUnit("beam", outputs=names(ports.v_a))
+    flightdyn = FakeUnit("flightdyn", outputs=names(ports.v_a))
+    uvlm = FakeUnit("uvlm", inputs=names(ports.v_a))
+    with pytest.raises(ValueError, match=r"uvlm input 'v_a\[1\]' is an output of both beam and flightdyn"):
+        port_connections([beam, flightdyn, uvlm])
+
+
+def test_structured_names_round_trip():
+    """ports.structured_names writes what ports.split_name reads (1-based, row-major)."""
+    names_ = ports.structured_names("R_a", (2, 3))
+    assert names_[:2] == ["R_a[1,1]", "R_a[1,2]"] and names_[-1] == "R_a[2,3]"
+    assert [ports.split_name(n) for n in names_[:2]] == [("R_a", (1, 1)), ("R_a", (1, 2))]
+    assert ports.structured_names("rho", ()) == ["rho"] and ports.split_name("rho") == ("rho", ())
+    with pytest.raises(ValueError, match="not a structured variable name"):
+        ports.split_name("R_a[1,]")

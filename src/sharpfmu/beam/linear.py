@@ -35,6 +35,7 @@ import scipy.sparse.linalg as spla
 
 from sharpfmu.beam.dynamic import NewmarkSettings
 from sharpfmu.beam.loads import BeamLoads, engine_loads
+from sharpfmu.common import ports
 from sharpfmu.common.rotations import quat_to_rotation
 from sharpfmu.common.validation import finite_array
 
@@ -52,8 +53,8 @@ def nodal_input_loads(n_nodes):
 
 
 def nodal_input_names(n_nodes):
-    """Names of the nodal inputs as the beam FMU's structured variables (1-based)."""
-    return [f"{v}[{i + 1},{k + 1}]" for v in ("F_a", "M_a") for i in range(n_nodes) for k in range(3)]
+    """Names of the nodal inputs as the beam FMU's structured variables (the ports F_a, M_a)."""
+    return [name for port in ports.NODAL_LOADS for name in port.names(n_nodes=n_nodes)]
 
 
 def attitude_loads(system, loads, quat):

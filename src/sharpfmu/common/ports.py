@@ -11,12 +11,30 @@ FMI variable names of arrays are structured, 1-based: ``R_a[3,2]`` is y of node 
 Frames (the paper's notation): G inertial, a body-fixed, B the node triad (section frame).
 """
 from dataclasses import dataclass
+import re
 
 import numpy as np
 
 NODES = "n_nodes"
 ENGINES = "n_engines"
 CONTROLS = "n_controls"
+_STRUCTURED = re.compile(r"^(?P<base>[^\[]+)(\[(?P<index>\d+(,\d+)*)\])?$")
+
+
+def structured_names(name, shape) -> list:
+    """FMI structured names of an array variable of ``shape``, row-major, 1-based:
+    ``R_a[1,1]``, ``R_a[1,2]``, ...; ``[name]`` for a scalar."""
+    if not shape:
+        return [name]
+    return [f"{name}[{','.join(str(i + 1) for i in idx)}]" for idx in np.ndindex(*shape)]
+
+
+def split_name(name) -> tuple:
+    """(base, 1-based index tuple) of a structured name: ``"R_a[3,2]"`` -> ``("R_a", (3, 2))``."""
+    m = _STRUCTURED.match(name)
+    if m is None:
+        raise ValueError(f"{name!r} is not a structured variable name")
+    return m["base"], tuple(int(i) for i in m["index"].split(",")) if m["index"] else ()
 
 
 @dataclass(frozen=True)
@@ -42,10 +60,7 @@ class Port:
 
     def names(self, **sizes) -> list:
         """FMI variable names of the port, row-major: ``R_a[1,1]``, ``R_a[1,2]``, ..."""
-        shape = self.sized(**sizes)
-        if not shape:
-            return [self.name]
-        return [f"{self.name}[{','.join(str(i + 1) for i in idx)}]" for idx in np.ndindex(*shape)]
+        return structured_names(self.name, self.sized(**sizes))
 
     def values(self, value) -> dict:
         """{FMI variable name: float} of an array ``value`` of this port's shape (its sizes
@@ -55,7 +70,7 @@ class Port:
             raise ValueError(f"port {self.name}: expected {len(self.shape)} dimensions, got shape {a.shape}")
         if a.ndim == 0:
             return {self.name: value.item() if hasattr(value, "item") else value}
-        return {f"{self.name}[{','.join(str(i + 1) for i in idx)}]": float(a[idx]) for idx in np.ndindex(*a.shape)}
+        return dict(zip(structured_names(self.name, a.shape), map(float, a.ravel())))
 
 
 def control(name: str) -> Port:

@@ -10,6 +10,8 @@ import re
 
 import numpy as np
 
+from sharpfmu.common.ports import structured_names
+
 from .units import base_exponents
 
 TYPES = {float: "Real", int: "Integer", bool: "Boolean", str: "String"}
@@ -58,9 +60,7 @@ class Declaration:
 
     def scalar_names(self) -> list[str]:
         """Structured names of the scalars, row-major, 1-based indices."""
-        if not self.shape:
-            return [self.name]
-        return [f"{self.name}[{','.join(str(i + 1) for i in idx)}]" for idx in np.ndindex(*self.shape)]
+        return structured_names(self.name, self.shape)
 
 
 class Table:

@@ -13,7 +13,6 @@ import numpy as np
 
 from sharpfmu.common import ports
 
-_NAME = re.compile(r"^(?P<base>[^\[]+)(\[(?P<index>\d+(,\d+)*)\])?$")
 _CONTROL = re.compile(r"^delta_[A-Za-z_]\w*$")  # ports.control(name).name
 _EXCHANGED = {p.name: p for p in ports.EXCHANGED}
 
@@ -52,20 +51,19 @@ def declared_ports(unit, causality) -> dict:
     variables are there."""
     found = {}
     for n in unit.names(causality):
-        m = _NAME.match(n)
-        base = m["base"]
-        control = m["index"] is None and _CONTROL.match(base)  # a scalar delta_NAME
+        base, index = ports.split_name(n)
+        control = not index and _CONTROL.match(base)  # a scalar delta_NAME
         port = _EXCHANGED.get(base) or (ports.control(base[len("delta_"):]) if control else None)
         if port is not None:
-            found.setdefault(port, []).append(tuple(int(i) for i in m["index"].split(",")) if m["index"] else ())
+            found.setdefault(port, []).append((n, index))
     declared = {}
-    for port, indices in found.items():
+    for port, named in found.items():
+        have, indices = [n for n, _ in named], [i for _, i in named]
         if any(len(i) != len(port.shape) for i in indices):
             raise ValueError(f"{unit.name}: {causality} port {port.name} of shape {port.shape} is declared with "
                              f"other than {len(port.shape)} indices per variable")
         sizes = {d: max(i[k] for i in indices) for k, d in enumerate(port.shape) if isinstance(d, str)}
         names = port.names(**sizes)
-        have = _names(port, indices)
         missing, extra = [n for n in names if n not in have], [n for n in have if n not in names]
         if missing or extra:
             raise ValueError(f"{unit.name}: {causality} port {port.name} of shape {port.sized(**sizes)} declared in "
@@ -79,16 +77,12 @@ def _some(label, names):
     return f"{label} {', '.join(names[:3])}{' ...' if len(names) > 3 else ''}; " if names else ""
 
 
-def _names(port, indices):
-    """FMI names of a port's variables at 1-based ``indices``."""
-    return [f"{port.name}[{','.join(map(str, i))}]" if i else port.name for i in indices]
-
-
 def port_connections(units) -> list:
     """(src, dst, names) for every pair of units where ``src`` outputs and ``dst`` inputs the same
     ports, ``names`` the variables of those ports in the order ``dst`` declares its inputs;
-    ValueError when the two declare a port with different sizes (e.g. other node counts)."""
-    found = []
+    ValueError when the two declare a port with different sizes (e.g. other node counts) or
+    when two units output the same input of a third (e.g. v_a from a rigid flightdyn and a beam)."""
+    found, source = [], {}
     outputs = {u.name: declared_ports(u, "output") for u in units}
     inputs = {u.name: declared_ports(u, "input") for u in units}
     for src in units:
@@ -102,6 +96,11 @@ def port_connections(units) -> list:
                                      f"{dst.name} inputs {len(inputs[dst.name][port])} (built for different models?)")
                 shared.update(outputs[src.name][port])
             names = tuple(n for n in dst.names("input") if n in shared)
+            for name in names:
+                other = source.setdefault((dst.name, name), src.name)
+                if other != src.name:
+                    raise ValueError(f"{dst.name} input {name!r} is an output of both {other} and {src.name}: "
+                                     "a rigid case ([flight] dynamics = 'rigid') runs uvlm + flightdyn without a beam")
             if names:
                 found.append((src, dst, names))
     return found

@@ -7,7 +7,6 @@ link sends the structural predictor ``x + dt x_dot`` of R_a and Psi (``PREDICTED
 units are linked port by port (sharpfmu.master.cosim.links) and initialised together: the
 initial outputs pass on in initialization mode in the order ``INIT_ORDER``.
 """
-import re
 
 from sharpfmu.common import ports
 from sharpfmu.master.cosim.links import port_links
@@ -18,16 +17,14 @@ from sharpfmu.master.settings import SimulateSettings
 UNIT_ORDER = ("flightdyn", "uvlm", "beam")  # stepping order: commands first, then predictor -> uvlm -> beam
 INIT_ORDER = ("flightdyn", "beam", "uvlm")  # initial outputs passed on in initialization mode
 PREDICTED = ((ports.R_a, ports.R_a_dot), (ports.Psi, ports.Psi_dot))  # beam -> uvlm: value + dt rate
-_INDEX = re.compile(r"^(?P<base>[^\[]+)(\[(?P<index>[\d,]+)\])?$")
 
 
 def _groups(unit):
     """Real outputs of a unit grouped by base name: [(base, unit string, shape, slice)] and the refs."""
     groups, names = {}, unit.names("output")
     for n in names:
-        m = _INDEX.match(n)
-        idx = tuple(int(i) for i in m["index"].split(",")) if m["index"] else ()
-        groups.setdefault(m["base"], []).append(idx)
+        base, idx = ports.split_name(n)
+        groups.setdefault(base, []).append(idx)
     out, start = [], 0
     for base, indices in groups.items():
         shape = tuple(max(i[d] for i in indices) for d in range(len(indices[0]))) or (1,)
@@ -67,7 +64,6 @@ class CoupledSystem:
     def _initialize(self, t0, start):
         for name, unit in self.units.items():
             unit.enter_initialization(t0, start.get(name))
-        _check_single_source(self.links)
         for src in INIT_ORDER:
             for ln in self.links:
                 if ln.src.name == src:
@@ -106,14 +102,3 @@ class CoupledSystem:
     def __exit__(self, *exc):
         self.close()
 
-
-def _check_single_source(links):
-    """Refuse an input that two units output (e.g. v_a from a rigid flightdyn and a beam)."""
-    seen = {}
-    for ln in links:
-        for name in ln.dst_names:
-            key = (ln.dst.name, name)
-            if key in seen:
-                raise ValueError(f"{ln.dst.name} input {name!r} is an output of both {seen[key]} and {ln.src.name}: "
-                                 "a rigid case ([flight] dynamics = 'rigid') runs uvlm + flightdyn without a beam")
-            seen[key] = ln.src.name
