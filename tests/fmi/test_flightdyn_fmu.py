@@ -36,7 +36,7 @@ def built(tmp_path_factory):
     for mode in ("rigid", "flexible"):
         path = write_case(out, mode)
         case = load_case(path)
-        result[mode] = path, build_unit(case, path, "flightdyn", out / mode)
+        result[mode] = path, build_unit(case, "flightdyn", out / mode)
     return result
 
 
@@ -194,7 +194,7 @@ def test_a_vehicle_without_controls_or_engines_runs(tmp_path):
     declares no channel parameters and still initialises and steps (each doStep OK), its
     altitude that of the frame input: altitude_0 + p_G[3]."""
     path = Path(__file__).resolve().parents[2] / "cases" / "frame_table1.toml"
-    fmu = build_unit(load_case(path), path, "flightdyn", tmp_path)
+    fmu = build_unit(load_case(path), "flightdyn", tmp_path)
     u = Instance(str(fmu), start={"altitude_0": 1000.0, "p_G[3]": 5.0})
     assert not any(n.startswith(("delta_", "thrust")) for n in u.vr)
     u.step(0.01, 3)  # raises FMICallException unless every doStep returns OK

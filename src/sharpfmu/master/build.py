@@ -1,5 +1,5 @@
 """Build the FMUs of a case: ``build_case(case_path, out_dir)`` writes out_dir/<unit>.fmu and
-out_dir/<case name>.ssp wiring them (sharpfmu.master.cosim.ssp).
+out_dir/system.ssp wiring them (sharpfmu.master.cosim.ssp).
 
 Each unit is one entry of ``UNITS`` (name -> builder); a builder writes its model data
 into a folder and returns (slave class, resource files). The FMU's model name, which
@@ -22,7 +22,7 @@ from sharpfmu.master.case.flight import flight_params
 from sharpfmu.master.cosim.ssp import write_ssp
 
 
-def _beam(case, case_path, data_dir, tip=None):
+def _beam(case, data_dir, tip=None):
     """Beam FMU: its BeamParams document (sharpfmu.beam.io) at the communication step, tip node
     ``tip`` (a node reference, default sharpfmu.master.settings.tip_node)."""
     path = data_dir / beam_fmu.PARAMS_FILE
@@ -30,21 +30,21 @@ def _beam(case, case_path, data_dir, tip=None):
     return beam_fmu.BeamSlave, [path]
 
 
-def _uvlm(case, case_path, data_dir):
+def _uvlm(case, data_dir):
     """UVLM FMU: the unit's document (sharpfmu.uvlm.io) at the communication step."""
     path = data_dir / uvlm_fmu.DOCUMENT_FILE
     uvlm_io.write(case.uvlm_document(communication_step(case)), path)
     return uvlm_fmu.UVLMSlave, [path]
 
 
-def _flightdyn(case, case_path, data_dir, dynamics=None):
+def _flightdyn(case, data_dir, dynamics=None):
     """flightdyn FMU: its parameter document (sharpfmu.flightdyn.io) with the case's communication
     step and the mode (``dynamics``, default [flight] dynamics)."""
     path = flightdyn_io.write(flight_params(case, communication_step(case), dynamics), data_dir / flightdyn_fmu.DOCUMENT)
     return flightdyn_fmu.FlightDynamicsSlave, [path]
 
 
-# unit name -> builder(case, case_path, data_dir, **options) -> (slave class, resource files)
+# unit name -> builder(case, data_dir, **options) -> (slave class, resource files)
 UNITS = {"beam": _beam, "uvlm": _uvlm, "flightdyn": _flightdyn}
 # units that only some cases have: unit name -> predicate on the case
 # (a rigid aircraft, [flight] dynamics = "rigid", is uvlm + flightdyn: no beam, whose frame
@@ -60,12 +60,12 @@ def model_name(case_name: str, unit: str) -> str:
     return name if name[0].isalpha() else f"case_{name}"
 
 
-def build_unit(case, case_path, unit, out_dir, **options) -> Path:
-    """Write out_dir/<unit>.fmu for ``case`` (read from ``case_path``); options go to the unit's builder."""
+def build_unit(case, unit, out_dir, **options) -> Path:
+    """Write out_dir/<unit>.fmu for ``case``; options go to the unit's builder."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix=f"sharpfmu_{unit}_") as tmp:
-        slave, resources = UNITS[unit](case, case_path, Path(tmp), **options)
+        slave, resources = UNITS[unit](case, Path(tmp), **options)
         built = build_fmu(slave, model_name(case.name, unit), tmp, resources)
         return Path(shutil.move(built, out_dir / f"{unit}.fmu"))
 
@@ -87,8 +87,7 @@ def build_case(case_path, out_dir, tip=None) -> dict:
     returns {unit: path of its FMU} (and "ssp": path of the SSP file)."""
     case = load_case(case_path)
     options = {"beam": {"tip": tip}}
-    built = {unit: build_unit(case, case_path, unit, out_dir, **options.get(unit, {})) for unit in UNITS
-             if NEEDS.get(unit, lambda _: True)(case)}
+    built = {unit: build_unit(case, unit, out_dir, **options.get(unit, {})) for unit in UNITS if NEEDS[unit](case)}
     if len(built) > 1:
         built["ssp"] = write_ssp(Path(out_dir) / "system.ssp", built,
                                  communication_step(case), name=case.name)

@@ -4,7 +4,7 @@ import sys
 from pathlib import Path
 
 from sharpfmu.master.case import CaseError
-from sharpfmu.master.settings import SimulateSettings
+from sharpfmu.master.settings import SCHEME_NAMES, SimulateSettings
 from sharpfmu.master.studies.context import RunError
 
 
@@ -38,7 +38,7 @@ def _run_arguments(p):
     p.add_argument("--sigma", type=float, default=None, help="stiffness scale (default: the case's)")
     p.add_argument("--tip", default=None,
                    help="node reference recorded as R_tip (default: the node of the first load, else the last node)")
-    p.add_argument("--t-end", type=float, default=None, help="end time of the dynamic study [s] (default: the case's)")
+    p.add_argument("--t-end", type=float, default=None, help="end time of the dynamic and simulate studies [s] (default: the case's)")
     p.add_argument("--workers", type=int, default=None,
                    help="local processes for a sweep's points (default: study.workers, else the CPU count)")
     p.add_argument("--scheduler", default=None,
@@ -65,11 +65,10 @@ def _simulate(args):
 
 
 def _simulate_arguments(p):
-    from sharpfmu.master.cosim import SCHEMES
     p.add_argument("case", help="case file (TOML, see docs/case-file.md)")
     p.add_argument("--out", default=None, help="results folder (created if missing; default results/CASE)")
     p.add_argument("--fmus", default=None, help="folder of the built FMUs, reused or built (default OUT/fmus)")
-    p.add_argument("--scheme", default=SimulateSettings.scheme, choices=list(SCHEMES), help="coupling scheme")
+    p.add_argument("--scheme", default=SimulateSettings.scheme, choices=SCHEME_NAMES, help="coupling scheme")
     p.add_argument("--dt", type=float, default=None, help="communication (= Newmark) step [s] (default: the case's)")
     p.add_argument("--t-end", type=float, default=None, help="end time [s] (default: the case's)")
     p.add_argument("--trim", default=None, help="JSON file of a trim (sharpfmu trim --out): alpha, delta_NAME, thrust, "
@@ -144,7 +143,7 @@ def _flutter_arguments(p):
 # verb -> (help, add arguments, run)
 COMMANDS = {
     "build": ("build the FMUs of a case (beam, uvlm, flightdyn) and its SSP file", _build_arguments, _build),
-    "run": ("run the study of a case (static, modal, dynamic); results and plots to a folder",
+    "run": ("run the studies of a case (its [study] run list); results and plots to a folder",
             _run_arguments, _run),
     "simulate": ("run the case's FMUs coupled in the time domain (loose or strong coupling); results, "
                  "plots and ParaView files to a folder", _simulate_arguments, _simulate),

@@ -16,8 +16,8 @@ SIMULATE_STARTS = ("rest", "trim", "linear_trim")
 @dataclass(frozen=True)
 class SimulateSettings:
     """Coupled time-domain run of the case's FMUs (sharpfmu.master.studies.simulate): coupling
-    ``scheme``, step ``dt`` and ``t_end`` [s] (None: those of [study.dynamic], dt else the aero
-    step), strong coupling to a relative load residual ``tolerance`` within ``max_passes``, the
+    ``scheme``, step ``dt`` and ``t_end`` [s] (None: those of [study.dynamic]; dt else
+    sharpfmu.master.build.communication_step), strong coupling to a relative load residual ``tolerance`` within ``max_passes``, the
     structural ``predictor``, ParaView files every ``vtk_every`` steps (0: none); ``start``: from
     rest, or trimmed first (``"trim"``: nonlinear, ``"linear_trim"``: linear; [study.trim]
     settings) in level flight at the run's sigma. The defaults of the coupled system, the

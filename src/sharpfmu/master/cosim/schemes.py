@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sharpfmu.master.settings import SimulateSettings
+from sharpfmu.master.settings import SCHEME_NAMES, SimulateSettings
 
 
 @dataclass(frozen=True)
@@ -152,4 +152,4 @@ class StrongCoupling(GaussSeidel):
         return it["values"]
 
 
-SCHEMES = {"jacobi": Jacobi, "gauss-seidel": GaussSeidel, "strong": StrongCoupling}
+SCHEMES = dict(zip(SCHEME_NAMES, (Jacobi, GaussSeidel, StrongCoupling)))  # settings.SCHEME_NAMES: the names

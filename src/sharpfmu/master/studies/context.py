@@ -14,7 +14,7 @@ class RunError(RuntimeError):
 @dataclass(frozen=True)
 class RunOptions:
     """Options of a run: stiffness scale ``sigma`` (None: the case's); ``tip``: node index recorded
-    as R_tip (sharpfmu.master.settings.tip_node); ``t_end``: dynamic end-time override [s] or None;
+    as R_tip (sharpfmu.master.settings.tip_node); ``t_end``: end-time override [s] of the dynamic and simulate studies, or None;
     ``quiet``: no progress bar; ``plots``: write plots; ``workers``, ``scheduler``: where a sweep's
     points run (sharpfmu.master.sweep.make_executor)."""
     sigma: float | None = None

@@ -40,7 +40,7 @@ def fmu_paths(case_path, fmu_dir, rebuild=False) -> dict:
     fmu_dir, case_path = Path(fmu_dir), Path(case_path)
     found = {u: fmu_dir / f"{u}.fmu" for u in UNIT_ORDER if (fmu_dir / f"{u}.fmu").exists()}
     case = load_case(case_path)
-    needed = {u for u in UNIT_ORDER if NEEDS.get(u, lambda _: True)(case)}
+    needed = {u for u in UNIT_ORDER if NEEDS[u](case)}
     fresh = found and all(p.stat().st_mtime >= case_path.stat().st_mtime for p in found.values())
     if rebuild or not fresh or set(found) != needed:
         built = build_case(case_path, fmu_dir)
