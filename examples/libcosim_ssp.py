@@ -5,8 +5,6 @@
     python examples/libcosim_ssp.py build/hale/system.ssp --steps 50
 """
 import argparse
-import os
-import sys
 import zipfile
 from xml.etree import ElementTree as ET
 
@@ -40,8 +38,3 @@ print(f"t = {args.steps * dt:.6g} s")
 print("R_tip_G =", real("beam", "R_tip_G[1]", "R_tip_G[2]", "R_tip_G[3]"))
 if "flightdyn" in {s.name.decode() for s in ex.slave_infos()}:
     print("v_G =", real("flightdyn", "v_G[1]", "v_G[2]", "v_G[3]"))
-# End without tearing libcosim down: with the FMUs' embedded Python (pythonfmu) in the same
-# process, libcosim's and Python's exit-time destructors race and abort the process now and
-# then (seen here: "corrupted double-linked list" after all output, mostly on a loaded machine).
-sys.stdout.flush()
-os._exit(0)

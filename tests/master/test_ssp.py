@@ -24,7 +24,7 @@ def built(tmp_path_factory):
 
 
 _LIBCOSIM_RUN = """
-import json, os, sys
+import json, sys
 import numpy as np
 from libcosimpy.CosimExecution import CosimExecution
 from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -41,8 +41,6 @@ for unit, wanted in names.items():
     refs = {v.name.decode(): v.reference for v in ex.slave_variables(index)}
     got[unit] = list(obs.last_real_values(index, [refs[n] for n in wanted]))
 print(json.dumps(got))
-sys.stdout.flush()
-os._exit(0)  # as examples/libcosim_ssp.py: libcosim/pythonfmu exit-time destructors race
 """
 
 

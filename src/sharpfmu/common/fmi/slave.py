@@ -10,6 +10,7 @@ returned by `initialize()` (``self.library``): FMU states are deep copies of it 
 """
 from abc import abstractmethod
 import copy
+import ctypes
 from pathlib import Path
 import pickle
 import sys
@@ -20,20 +21,22 @@ import numpy as np
 from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Status
 
+from .entry_point import RESERVE
 from .model_description import model_description
 from .variables import TYPES, Declaration, Table
 
-_PINNED = []  # references to entry-script namespaces, see _pin_entry_namespace
-
-
-def _pin_entry_namespace(cls):
-    """Work around pythonfmu 0.7.0: at every fmi2Instantiate its findClass() re-executes the
-    entry script and then Py_DECREFs the module's __dict__, a borrowed reference. Without this
-    the namespace is freed after the first instance and the next fmi2Instantiate reads freed
-    memory (crash or "module ... has no attribute"). One reference given back per instance."""
-    module = sys.modules.get(cls.__module__)
-    if module is not None:
-        _PINNED.append(vars(module))
+def _give_back_references(cls):
+    """Work around pythonfmu 0.7.0: every fmi2Instantiate releases references to the namespace
+    of the entry module that it only borrowed (two, measured). That namespace is a front's
+    (entry_point.front_module): referenced by the front module and by RESERVE references held
+    for pythonfmu to take. Whatever the count lacks of that now was taken, and is given back."""
+    front = sys.modules.get(cls.__module__)
+    if getattr(front, "FRONT_OF", None) != cls.__module__:
+        return  # not instantiated by pythonfmu from an FMU (e.g. the builder, a test)
+    namespace = vars(front)
+    held = 3 + RESERVE  # by the front module, the reserve, `namespace` and getrefcount's argument
+    for _ in range(held - sys.getrefcount(namespace)):
+        ctypes.pythonapi.Py_IncRef(ctypes.py_object(namespace))
 
 
 class SharpSlave(Fmi2Slave):
@@ -42,10 +45,13 @@ class SharpSlave(Fmi2Slave):
     model_name: ClassVar[str | None] = None  # set by the generated entry script (build_fmu)
     description: ClassVar[str | None] = None
     step_size: ClassVar[float] = 0.01  # DefaultExperiment stepSize
+    entry_warnings: ClassVar[list] = []  # set by the FMU's entry module (entry_point.slave_class)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        _pin_entry_namespace(type(self))
+        _give_back_references(type(self))
+        for warning in self.entry_warnings:
+            self.log(warning, Fmi2Status.warning)
         self.modelName = self.model_name or type(self).__name__
         self.resources = Path(self.resources) if self.resources else None
         self.library = None

@@ -1,0 +1,387 @@
+/* The binary of every sharpfmu FMU on Linux: a loader in front of pythonfmu's binary.
+
+   pythonfmu 0.7.0's linux64 binary (shipped beside this one as pythonfmu-export.so) runs the
+   FMU's Python class, but it only works inside a process that already has a Python
+   interpreter: it does not link libpython, takes the resource URI with only %20 decoded,
+   forwards log messages only when the host turned debug logging on, and ignores the GUID.
+   This loader is what the host loads; on fmi2Instantiate it
+     1. decodes the resource URI (file:///, file:/, file://localhost/, %XX escapes),
+     2. checks the GUID against the one of the FMU's model description (guid= in
+        sharpfmu-loader.txt),
+     3. makes a Python interpreter available: none is needed in a Python host; in a C/C++
+        host it loads the libpython recorded at build time (sharpfmu-loader.txt beside this
+        file: libpython=, home=, init= lines) with RTLD_GLOBAL and starts it once, without signal
+        handlers and never finalised (Py_FinalizeEx with numba's and BLAS's threads alive is
+        not safe; the operating system reclaims the process),
+     4. loads pythonfmu-export.so and forwards every fmi2 call to it, with a logger that
+        always relays warnings and errors and the rest only when debug logging is on.
+   Built by sharpfmu.common.fmi.loader with the C compiler; no Python headers are needed. */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <errno.h>
+#include <pthread.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <wchar.h>
+
+#include "fmi2Functions.h"
+
+#define IMPL_FILE "pythonfmu-export.so"
+#define CONFIG_FILE "sharpfmu-loader.txt"
+
+#define CALLS(X) X(SetDebugLogging) X(Instantiate) X(FreeInstance) X(SetupExperiment) \
+    X(EnterInitializationMode) X(ExitInitializationMode) X(Terminate) X(Reset) X(GetReal) X(GetInteger) \
+    X(GetBoolean) X(GetString) X(SetReal) X(SetInteger) X(SetBoolean) X(SetString) X(GetFMUstate) \
+    X(SetFMUstate) X(FreeFMUstate) X(SerializedFMUstateSize) X(SerializeFMUstate) X(DeSerializeFMUstate) \
+    X(GetDirectionalDerivative) X(SetRealInputDerivatives) X(GetRealOutputDerivatives) X(DoStep) \
+    X(CancelStep) X(GetStatus) X(GetRealStatus) X(GetIntegerStatus) X(GetBooleanStatus) X(GetStringStatus)
+
+static struct {
+#define FIELD(name) fmi2##name##TYPE *name;
+    CALLS(FIELD)
+#undef FIELD
+} impl;
+
+typedef struct {
+    fmi2Component component;           /* pythonfmu's instance */
+    fmi2CallbackFunctions host;        /* the host's callbacks */
+    fmi2CallbackFunctions relay;       /* what pythonfmu gets: relay_log, environment = this */
+    fmi2Boolean logging;               /* the host's debug-logging switch */
+} Instance;
+
+static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
+static char loader_dir[4096];
+
+/* host->logger(message) with '%' escaped: hosts format the message as a printf format. */
+static void say(const fmi2CallbackFunctions *host, const char *name, fmi2Status status, const char *category,
+                const char *message) {
+    if (host == NULL || host->logger == NULL) return;
+    size_t n = strlen(message);
+    char *text = malloc(2 * n + 1), *out = text;
+    if (text == NULL) return;
+    for (const char *p = message; *p; ++p) {
+        if (*p == '%') *out++ = '%';
+        *out++ = *p;
+    }
+    *out = '\0';
+    host->logger(host->componentEnvironment, name, status, category, text);
+    free(text);
+}
+
+static void sayf(const fmi2CallbackFunctions *host, const char *name, fmi2Status status, const char *fmt, ...) {
+    char message[8192];
+    va_list args;
+    va_start(args, fmt);
+    vsnprintf(message, sizeof message, fmt, args);
+    va_end(args);
+    say(host, name, status, status >= fmi2Error ? "logStatusError" : "logStatusWarning", message);
+}
+
+static void relay_log(fmi2ComponentEnvironment environment, fmi2String name, fmi2Status status,
+                      fmi2String category, fmi2String message, ...) {
+    Instance *in = environment;
+    if (status >= fmi2Warning || in->logging) say(&in->host, name, status, category, message);
+}
+
+/* The directory of this loader (binaries/linux64 of the unpacked FMU). */
+static int find_loader_dir(void) {
+    Dl_info info;
+    if (loader_dir[0]) return 0;
+    if (!dladdr((void *)&find_loader_dir, &info) || info.dli_fname == NULL) return -1;
+    snprintf(loader_dir, sizeof loader_dir, "%s", info.dli_fname);
+    char *slash = strrchr(loader_dir, '/');
+    if (slash == NULL) return -1;
+    *slash = '\0';
+    return 0;
+}
+
+static int hex(char c) {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+}
+
+/* A file URI (RFC 8089: file:///p, file:/p, file://localhost/p) or a plain path -> path. */
+static int path_from_uri(const char *uri, char *path, size_t size) {
+    const char *p = uri;
+    if (strncmp(p, "file:", 5) == 0) {
+        p += 5;
+        if (strncmp(p, "//", 2) == 0) {
+            p += 2;
+            if (strncmp(p, "localhost/", 10) == 0) p += 9;
+            else if (*p != '/') return -1;  /* a remote host */
+        }
+    }
+    size_t n = 0;
+    for (; *p; ++p) {
+        char c = *p;
+        if (c == '%' && hex(p[1]) >= 0 && hex(p[2]) >= 0) {
+            c = (char)(16 * hex(p[1]) + hex(p[2]));
+            p += 2;
+        }
+        if (n + 1 >= size) return -1;
+        path[n++] = c;
+    }
+    while (n > 1 && path[n - 1] == '/') --n;
+    path[n] = '\0';
+    return 0;
+}
+
+/* The value of `key=` in sharpfmu-loader.txt beside the loader ("" if absent). */
+static void config(const char *key, char *value, size_t size) {
+    char path[4200], line[4200];
+    value[0] = '\0';
+    snprintf(path, sizeof path, "%s/" CONFIG_FILE, loader_dir);
+    FILE *f = fopen(path, "r");
+    if (f == NULL) return;
+    size_t k = strlen(key);
+    while (fgets(line, sizeof line, f)) {
+        line[strcspn(line, "\r\n")] = '\0';
+        if (strncmp(line, key, k) == 0 && line[k] == '=') {
+            snprintf(value, size, "%s", line + k + 1);
+            break;
+        }
+    }
+    fclose(f);
+}
+
+/* Run every `init=` line of sharpfmu-loader.txt in the Python just started (GIL held):
+   the build environment's site directories. Returns 0, or -1 if a line failed. */
+static int run_init_lines(void) {
+    typedef int run_t(const char *);
+    run_t *run = (run_t *)dlsym(RTLD_DEFAULT, "PyRun_SimpleString");
+    char path[4200], line[4200];
+    snprintf(path, sizeof path, "%s/" CONFIG_FILE, loader_dir);
+    FILE *f = fopen(path, "r");
+    if (f == NULL || run == NULL) {
+        if (f) fclose(f);
+        return run == NULL ? -1 : 0;
+    }
+    int status = 0;
+    while (status == 0 && fgets(line, sizeof line, f)) {
+        line[strcspn(line, "\r\n")] = '\0';
+        if (strncmp(line, "init=", 5) == 0) status = run(line + 5);
+    }
+    fclose(f);
+    return status;
+}
+
+/* A running Python interpreter whose API symbols are global: the host's, else the recorded
+   libpython started here. Returns an error message or NULL. */
+static const char *ensure_python(char *detail, size_t size) {
+    typedef int is_initialized_t(void);
+    is_initialized_t *is_initialized = (is_initialized_t *)dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+    if (is_initialized == NULL) {
+        char libpython[4096];
+        config("libpython", libpython, sizeof libpython);
+        void *lib = libpython[0] ? dlopen(libpython, RTLD_NOW | RTLD_GLOBAL) : NULL;
+        if (lib == NULL) {
+            snprintf(detail, size, "cannot load libpython '%s' recorded in %s/%s (%s); this FMU was built with "
+                     "that Python: install it there, or load the FMU from a Python process", libpython,
+                     loader_dir, CONFIG_FILE, libpython[0] ? dlerror() : "no libpython= line");
+            return detail;
+        }
+        is_initialized = (is_initialized_t *)dlsym(lib, "Py_IsInitialized");
+        if (is_initialized == NULL) return "libpython has no Py_IsInitialized";
+    }
+    if (is_initialized()) return NULL;
+    typedef void set_home_t(const wchar_t *);
+    typedef void initialize_t(int);
+    typedef void *save_thread_t(void);
+    set_home_t *set_home = (set_home_t *)dlsym(RTLD_DEFAULT, "Py_SetPythonHome");
+    initialize_t *initialize = (initialize_t *)dlsym(RTLD_DEFAULT, "Py_InitializeEx");
+    save_thread_t *save_thread = (save_thread_t *)dlsym(RTLD_DEFAULT, "PyEval_SaveThread");
+    if (initialize == NULL || save_thread == NULL) return "libpython lacks Py_InitializeEx or PyEval_SaveThread";
+    static wchar_t home[4096];
+    char home_utf8[4096];
+    config("home", home_utf8, sizeof home_utf8);
+    if (set_home && home_utf8[0] && getenv("PYTHONHOME") == NULL &&
+        mbstowcs(home, home_utf8, sizeof home / sizeof home[0]) != (size_t)-1)
+        set_home(home);
+    initialize(0);       /* 0: the host keeps its signal handlers (SIGINT) */
+    if (run_init_lines() != 0) {
+        save_thread();
+        snprintf(detail, size, "an init= line of %s/%s failed (its Python traceback is on stderr)", loader_dir,
+                 CONFIG_FILE);
+        return detail;
+    }
+    save_thread();       /* release the GIL: pythonfmu takes it per call, from any thread */
+    return NULL;
+}
+
+static const char *load_impl(char *detail, size_t size) {
+    if (impl.Instantiate) return NULL;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/" IMPL_FILE, loader_dir);
+    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (lib == NULL) {
+        snprintf(detail, size, "cannot load %s: %s", path, dlerror());
+        return detail;
+    }
+#define RESOLVE(name) \
+    if ((impl.name = (fmi2##name##TYPE *)dlsym(lib, "fmi2" #name)) == NULL) { \
+        snprintf(detail, size, "%s has no fmi2" #name, path); \
+        return detail; \
+    }
+    CALLS(RESOLVE)
+#undef RESOLVE
+    return NULL;
+}
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resource_uri,
+                              const fmi2CallbackFunctions *functions, fmi2Boolean visible, fmi2Boolean logging) {
+    char resources[4096], expected[256], detail[8192];
+    const char *error = NULL;
+    if (name == NULL) name = "";
+    if (type != fmi2CoSimulation) {
+        sayf(functions, name, fmi2Error, "fmi2Instantiate: this FMU supports co-simulation only");
+        return NULL;
+    }
+    if (resource_uri == NULL || path_from_uri(resource_uri, resources, sizeof resources) != 0) {
+        sayf(functions, name, fmi2Error, "fmi2Instantiate: resource location '%s' is not a local file URI",
+             resource_uri ? resource_uri : "(null)");
+        return NULL;
+    }
+    struct stat st;
+    char entry[4200];
+    snprintf(entry, sizeof entry, "%s/slavemodule.txt", resources);
+    if (stat(entry, &st) != 0) {
+        sayf(functions, name, fmi2Error, "fmi2Instantiate: %s not found (resource location '%s'): %s", entry,
+             resource_uri, strerror(errno));
+        return NULL;
+    }
+    pthread_mutex_lock(&lock);
+    if (find_loader_dir() != 0) error = "cannot locate the loader's own file (dladdr)";
+    if (error == NULL) {
+        config("guid", expected, sizeof expected);
+        if (guid == NULL || strcmp(guid, expected) != 0) {
+            snprintf(detail, sizeof detail, "GUID '%s' is not this FMU's '%s' (its modelDescription.xml): "
+                     "the host read the model description of another FMU", guid ? guid : "(null)", expected);
+            error = detail;
+        }
+    }
+    if (error == NULL) error = ensure_python(detail, sizeof detail);
+    if (error == NULL) error = load_impl(detail, sizeof detail);
+    pthread_mutex_unlock(&lock);
+    if (error) {
+        sayf(functions, name, fmi2Error, "fmi2Instantiate: %s", error);
+        return NULL;
+    }
+    Instance *in = calloc(1, sizeof *in);
+    if (in == NULL) return NULL;
+    in->host = *functions;
+    in->relay = *functions;
+    in->relay.logger = relay_log;
+    in->relay.componentEnvironment = in;
+    in->logging = logging;
+    /* pythonfmu always logs; relay_log applies the host's switch */
+    in->component = impl.Instantiate(name, type, guid, resources, &in->relay, visible, fmi2True);
+    if (in->component == NULL) {
+        free(in);
+        return NULL;
+    }
+    return in;
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+    Instance *in = c;
+    if (in == NULL) return;
+    impl.FreeInstance(in->component);
+    free(in);
+}
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String categories[]) {
+    Instance *in = c;
+    in->logging = on;
+    return on ? impl.SetDebugLogging(in->component, fmi2True, n, categories)
+              : impl.SetDebugLogging(in->component, fmi2True, 0, NULL);
+}
+
+#define C(c) (((Instance *)(c))->component)
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolerance_defined, fmi2Real tolerance,
+                               fmi2Real start, fmi2Boolean stop_defined, fmi2Real stop) {
+    return impl.SetupExperiment(C(c), tolerance_defined, tolerance, start, stop_defined, stop);
+}
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) { return impl.EnterInitializationMode(C(c)); }
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) { return impl.ExitInitializationMode(C(c)); }
+fmi2Status fmi2Terminate(fmi2Component c) { return impl.Terminate(C(c)); }
+fmi2Status fmi2Reset(fmi2Component c) { return impl.Reset(C(c)); }
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
+    return impl.GetReal(C(c), vr, n, v);
+}
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
+    return impl.GetInteger(C(c), vr, n, v);
+}
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) {
+    return impl.GetBoolean(C(c), vr, n, v);
+}
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) {
+    return impl.GetString(C(c), vr, n, v);
+}
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
+    return impl.SetReal(C(c), vr, n, v);
+}
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) {
+    return impl.SetInteger(C(c), vr, n, v);
+}
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) {
+    return impl.SetBoolean(C(c), vr, n, v);
+}
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) {
+    return impl.SetString(C(c), vr, n, v);
+}
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) { return impl.GetFMUstate(C(c), s); }
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) { return impl.SetFMUstate(C(c), s); }
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) { return impl.FreeFMUstate(C(c), s); }
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *size) {
+    return impl.SerializedFMUstateSize(C(c), s, size);
+}
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte bytes[], size_t size) {
+    return impl.SerializeFMUstate(C(c), s, bytes, size);
+}
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *s) {
+    return impl.DeSerializeFMUstate(C(c), bytes, size, s);
+}
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference unknown[], size_t n_unknown,
+                                        const fmi2ValueReference known[], size_t n_known, const fmi2Real dv_known[],
+                                        fmi2Real dv_unknown[]) {
+    return impl.GetDirectionalDerivative(C(c), unknown, n_unknown, known, n_known, dv_known, dv_unknown);
+}
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                       const fmi2Integer order[], const fmi2Real v[]) {
+    return impl.SetRealInputDerivatives(C(c), vr, n, order, v);
+}
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                        const fmi2Integer order[], fmi2Real v[]) {
+    return impl.GetRealOutputDerivatives(C(c), vr, n, order, v);
+}
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior_state) {
+    return impl.DoStep(C(c), t, h, no_prior_state);
+}
+fmi2Status fmi2CancelStep(fmi2Component c) { return impl.CancelStep(C(c)); }
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *v) {
+    return impl.GetStatus(C(c), s, v);
+}
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *v) {
+    return impl.GetRealStatus(C(c), s, v);
+}
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *v) {
+    return impl.GetIntegerStatus(C(c), s, v);
+}
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *v) {
+    return impl.GetBooleanStatus(C(c), s, v);
+}
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *v) {
+    return impl.GetStringStatus(C(c), s, v);
+}
