@@ -23,6 +23,7 @@ from pythonfmu.enums import Fmi2Status
 
 from .entry_point import RESERVE
 from .model_description import model_description
+from .results import ResultsFile
 from .variables import TYPES, Declaration, Table
 
 def _give_back_references(cls):
@@ -59,6 +60,10 @@ class SharpSlave(Fmi2Slave):
         self._init_mode = False
         self._built_from = None  # parameters and inputs the library was built from in init mode
         self._tables = {t: Table(t) for t in TYPES.values()}
+        self.parameter("results_csv", "", type=str,
+                       description="file this FMU writes time and every Real output to after each doStep, "
+                                   "at full precision (empty: none)")
+        self._results = None  # ResultsFile, opened at the first doStep: not FMU state
         self.declare()
         views = {}
         for table in self._tables.values():
@@ -171,12 +176,17 @@ class SharpSlave(Fmi2Slave):
         if bad:
             return self._discard(f"input {bad} is not finite: step refused")
         try:
+            if self._results is None and self.io.results_csv.item():
+                self._results = ResultsFile(str(self.io.results_csv.item()), self._real.output_names())
+                self._results.write(current_time, self._real.buffer[self._real.output_refs])
             self.step(current_time, step_size)
         except Exception as e:
             return self._discard(f"step at t={current_time} failed: {type(e).__name__}: {e}")
         bad = self._real.first_nonfinite(self._real.output_refs)
         if bad:
             return self._discard(f"step at t={current_time} gave non-finite output {bad}")
+        if self._results is not None:
+            self._results.write(current_time + step_size, self._real.buffer[self._real.output_refs])
         return True
 
     def _discard(self, reason: str) -> bool:

@@ -98,6 +98,10 @@ class Table:
                   if d.causality == causality]
         return np.concatenate(ranges) if ranges else np.zeros(0, dtype=int)
 
+    def output_names(self) -> list[str]:
+        """Structured names of the output scalars, in the order of ``output_refs``."""
+        return [n for d in self.declarations if d.causality == "output" for n in d.scalar_names()]
+
     def scalar_name(self, vr: int) -> str:
         """Structured name of the scalar with value reference `vr`."""
         for decl, off in zip(self.declarations, self.offsets):
