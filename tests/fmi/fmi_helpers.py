@@ -6,6 +6,15 @@ from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2Ca
                         fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
 
 
+def model_data(z):
+    """Names of the model-data files in the resources/ of an FMU's zip ``z``: all but what every
+    FMU carries (the bundled code, its record and requirements, pythonfmu, the entry modules)."""
+    carried = ("resources/python/", "resources/pythonfmu/", "resources/sharpfmu.json", "resources/requirements.txt",
+               "resources/slavemodule.txt")
+    return [n for n in z.namelist() if n.startswith("resources/") and not n.startswith(carried)
+            and not n.endswith(".py")]
+
+
 class LogCapture:
     """fmpy callbacks that collect the FMU's log messages."""
 

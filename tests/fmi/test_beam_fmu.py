@@ -12,7 +12,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from fmi_helpers import Instance, LogCapture, assert_step_refused
+from fmi_helpers import Instance, LogCapture, assert_step_refused, model_data
 from sharpfmu.beam import io as beam_io
 from sharpfmu.beam.solver import BeamSolver, FrameState, NewtonSettings
 from sharpfmu.master.build import DEFAULT_STEP, build_case, communication_step
@@ -217,7 +217,7 @@ def test_resources_hold_the_beam_params_document_only(built, tmp_path):
         case = load_case(CASES / f"{name}.toml")
         assert communication_step(case) == dt
         with zipfile.ZipFile(built[name]) as z:
-            data = [n for n in z.namelist() if n.startswith("resources/") and n.endswith((".json", ".toml"))]
+            data = [n for n in model_data(z) if n.endswith((".json", ".toml"))]
             assert data == ["resources/beam.json"]
             (tmp_path / f"{name}.json").write_bytes(z.read("resources/beam.json"))
         params = beam_io.read(tmp_path / f"{name}.json")

@@ -11,7 +11,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from fmi_helpers import Instance, assert_step_refused
+from fmi_helpers import Instance, assert_step_refused, model_data
 from sharpfmu.flightdyn import FlightDynamics, FlightInputs, euler_321_to_quat, io
 from sharpfmu.master.build import build_unit, communication_step
 from sharpfmu.master.case import load_case
@@ -156,7 +156,7 @@ def test_resources_hold_the_parameter_document_only(built, mode, tmp_path):
     path, fmu = built[mode]
     case = load_case(path)
     with zipfile.ZipFile(fmu) as z:
-        assert [n for n in z.namelist() if n.endswith(".json")] == ["resources/flightdyn.json"]  # no case.json
+        assert [n for n in model_data(z) if n.endswith(".json")] == ["resources/flightdyn.json"]  # no case.json
         (tmp_path / "flightdyn.json").write_bytes(z.read("resources/flightdyn.json"))
     expected = io.write(flight_params(case, communication_step(case)), tmp_path / "expected.json")
     assert (tmp_path / "flightdyn.json").read_text() == expected.read_text()

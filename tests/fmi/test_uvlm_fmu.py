@@ -12,7 +12,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from fmi_helpers import Instance, assert_step_refused
+from fmi_helpers import Instance, assert_step_refused, model_data
 from test_beam_fmu import names
 from sharpfmu.uvlm import UVLM, UVLMInputs, io
 from sharpfmu.master.build import build_case, communication_step
@@ -79,7 +79,7 @@ def test_validates_and_declares_the_beam_names(built):
 def test_carries_the_uvlm_document_only(built, tmp_path):
     """resources/ holds the unit's document (no case file): the case's at its communication step."""
     with zipfile.ZipFile(built["uvlm"]) as z:
-        assert [n for n in z.namelist() if n.endswith(".json")] == ["resources/uvlm.json"]
+        assert [n for n in model_data(z) if n.endswith(".json")] == ["resources/uvlm.json"]
         carried = z.read("resources/uvlm.json").decode()
     case = load_case(CASE)
     io.write(case.uvlm_document(communication_step(case)), tmp_path / "expected.json")

@@ -1,7 +1,7 @@
 """What the entry module of every sharpfmu FMU runs: the choice of the code, the slave class.
 
 ``sharpfmu.common.fmi.build`` copies this file into the FMU's resources/ beside the entry
-module (the module pythonfmu imports: the class statement of the model). The FMU carries the code of
+module (the module pythonfmu imports: one call of ``entry_class``). The FMU carries the code of
 its unit in resources/python/sharpfmu (``sharpfmu/__init__.py``, ``common`` and the unit's
 package; ``sharpfmu.json`` lists them with a digest of their sources). At instantiation:
 
@@ -13,12 +13,12 @@ package; ``sharpfmu.json`` lists them with a digest of their sources). At instan
 
 A missing dependency (numpy, scipy, numba, ...) fails fmi2Instantiate with one message that
 names the package and the pip command for resources/requirements.txt. This module imports
-nothing of sharpfmu itself: it runs before the choice. The entry module ends by putting a front
-module in its place for pythonfmu (``front_module``).
+nothing of sharpfmu itself: it runs before the choice. A front module takes the entry module's
+place for pythonfmu (``front_module``).
 """
+import ctypes
 import hashlib
 from importlib import import_module, util
-import ctypes
 import json
 from pathlib import Path
 import sys
@@ -59,21 +59,31 @@ def choose_code(resources: Path) -> list:
     return []
 
 
-def slave_class(resources: Path, module: str, name: str):
-    """The slave class ``module.name`` of the chosen code, with ``entry_warnings`` set."""
+def entry_class(namespace: dict, module: str, name: str, model: str):
+    """The FMU's slave class: a subclass ``model`` of ``module.name`` of the chosen code, with
+    ``model_name`` and ``entry_warnings`` set.
+
+    At the import of the entry module (``namespace`` its globals) the code is chosen from the
+    resources/ beside it and a front module takes the entry module's place (``front_module``);
+    pythonfmu's later runs of the entry source (in the front's namespace, at every
+    fmi2Instantiate, possibly from another unpacked copy of the FMU) get the front's class."""
+    if namespace.get("FRONT_OF"):
+        return namespace[namespace["MODEL"]]
+    resources = Path(namespace["__file__"]).parent
     try:
         warnings = choose_code(resources)
-        cls = getattr(import_module(module), name)
+        base = getattr(import_module(module), name)
     except ModuleNotFoundError as missing:
         raise ModuleNotFoundError(
             f"this FMU needs the Python package {missing.name!r}, which the Python environment of the host "
             f"({sys.prefix}) lacks: pip install -r {resources / REQUIREMENTS}") from None
-    cls.entry_warnings = warnings
+    cls = type(model, (base,), {"model_name": model, "entry_warnings": warnings, "__module__": namespace["__name__"]})
+    front_module(namespace, cls)
     return cls
 
 
 def front_module(namespace: dict, cls):
-    """At import, put a front module holding only ``cls`` in sys.modules in place of this one.
+    """Put a front module holding only ``cls`` in sys.modules in place of the entry module.
 
     pythonfmu 0.7.0 imports the entry module at every fmi2Instantiate, runs its source again in
     the module's namespace and then releases references to that namespace it never owned (two
@@ -81,11 +91,9 @@ def front_module(namespace: dict, cls):
     (heap corruption, seen at process exit). The front's namespace is referenced by the front
     and by RESERVE references kept for pythonfmu to take; SharpSlave.__init__ gives back what
     was taken (slave.py), so the namespace outlives every instance (it is never freed)."""
-    if namespace.get("FRONT_OF"):
-        return  # pythonfmu's second run of the source, in the front's namespace
     front = ModuleType(namespace["__name__"], namespace.get("__doc__"))
-    front.__file__, front.FRONT_OF = namespace["__file__"], namespace["__name__"]
+    front.__file__, front.FRONT_OF, front.MODEL = namespace["__file__"], namespace["__name__"], cls.__name__
     setattr(front, cls.__name__, cls)
+    sys.modules[namespace["__name__"]] = front
     for _ in range(RESERVE):
         ctypes.pythonapi.Py_IncRef(ctypes.py_object(vars(front)))
-    sys.modules[namespace["__name__"]] = front
