@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 
-from sharpfmu.common.fmi import SharpSlave
+from sharpfmu.common.fmi import Enumeration, SharpSlave
 
 G = 9.81
 CHAIN = {"masses": [1.0, 2.0, 1.5], "stiffness": [100.0, 80.0, 60.0]}  # model data of the test chain
@@ -78,14 +78,19 @@ class ChainSlave(SharpSlave):
         self.io.n_steps[...] = chain.n_steps
 
 
-class Lag:
-    """First-order lag tau y' = u - y, discretised exactly for inputs held over a step."""
+LAG_METHODS = ("exact", "euler")
 
-    def __init__(self, tau, y0=0.0):
-        self.tau, self.y = tau, y0
+
+class Lag:
+    """First-order lag tau y' = u - y for inputs held over a step: discretised exactly, or by
+    explicit Euler (``method`` "euler")."""
+
+    def __init__(self, tau, y0=0.0, method="exact"):
+        self.tau, self.y, self.method = tau, y0, method
 
     def step(self, dt, u):
-        self.y += (u - self.y) * (1.0 - np.exp(-dt / self.tau))
+        gain = dt / self.tau if self.method == "euler" else 1.0 - np.exp(-dt / self.tau)
+        self.y += (u - self.y) * gain
 
 
 class LagSlave(SharpSlave):
@@ -93,14 +98,18 @@ class LagSlave(SharpSlave):
 
     description = "First-order lag (sharpfmu FMI test model)"
     step_size = 0.05
+    stop_time = 2.0
 
     def declare(self):
         self.parameter("tau", 0.3, unit="s", description="time constant")
+        self.parameter("method", 0, type=int, description="discretisation of a step",
+                       enumeration=Enumeration("LagMethod", "discretisation of the lag", LAG_METHODS,
+                                               ("exact for held inputs", "explicit Euler")))
         self.input("u", unit="1", start=1.0, description="input signal")
         self.output("y", unit="1", description="lagged signal")
 
     def initialize(self):
-        return Lag(float(self.io.tau))
+        return Lag(float(self.io.tau), method=LAG_METHODS[int(self.io.method)])
 
     def step(self, t, dt):
         self.library.step(dt, float(self.io.u))

@@ -1,4 +1,11 @@
-"""FMI 2.0 co-simulation modelDescription.xml from the declared variables (passes fmpy validate)."""
+"""FMI 2.0 co-simulation modelDescription.xml from the declared variables (passes fmpy validate).
+
+ModelStructure: every output is listed in Outputs with its direct feedthrough (``depends_on``,
+none by default) and in InitialUnknowns without a ``dependencies`` attribute, which FMI 2.0
+reads as "depends on all knowns" (every parameter and input): the initial outputs are what
+``initialize()`` computes from all of them. Listing them instead made the lists quadratic in
+the number of variables (1.75 of 2.06 MB of the HALE beam's modelDescription).
+"""
 import datetime
 from xml.etree.ElementTree import Element, SubElement
 
@@ -45,6 +52,19 @@ def _unit_definitions(root: Element, tables):
             SubElement(SubElement(defs, "Unit", name=unit), "BaseUnit", {b: str(e) for b, e in exps.items()})
 
 
+def _type_definitions(root: Element, tables):
+    """A SimpleType per Enumeration the declarations use, items valued 0, 1, ..."""
+    enums = {d.enumeration.name: d.enumeration for t in tables for d in t.declarations if d.enumeration}
+    if enums:
+        defs = SubElement(root, "TypeDefinitions")
+        for enum in enums.values():
+            el = SubElement(SubElement(defs, "SimpleType", name=enum.name, description=enum.description),
+                            "Enumeration")
+            for value, item in enumerate(enum.items):
+                text = {"description": enum.descriptions[value]} if enum.descriptions else {}
+                SubElement(el, "Item", name=item, value=str(value), **text)
+
+
 def _model_variables(root: Element, rows):
     mv = SubElement(root, "ModelVariables")
     for decl, name, vr, start in rows:
@@ -54,16 +74,17 @@ def _model_variables(root: Element, rows):
             attrs["initial"] = "calculated" if decl.causality == "output" else "exact"
         sv = SubElement(mv, "ScalarVariable", attrs)
         typed = {} if decl.unit is None else {"unit": decl.unit}
+        if decl.enumeration is not None:  # an Integer in the value references and get/set calls
+            typed["declaredType"] = decl.enumeration.name
         if decl.causality != "output":
             typed["start"] = _start_text(decl.type, start)
-        SubElement(sv, decl.type, typed)
+        SubElement(sv, "Enumeration" if decl.enumeration else decl.type, typed)
 
 
 def _model_structure(root: Element, rows):
     index = {}  # declaration name -> 1-based indices of its scalars
     for i, (decl, *_rest) in enumerate(rows, start=1):
         index.setdefault(decl.name, []).append(i)
-    knowns = [i for i, (d, *_r) in enumerate(rows, start=1) if d.causality in ("input", "parameter")]
     ms = SubElement(root, "ModelStructure")
     outputs = [(i, d) for i, (d, *_r) in enumerate(rows, start=1) if d.causality == "output"]
     if outputs:
@@ -72,8 +93,8 @@ def _model_structure(root: Element, rows):
             deps = sorted(j for name in d.depends_on for j in index[name])
             SubElement(out_el, "Unknown", index=str(i), dependencies=" ".join(map(str, deps)))
         init_el = SubElement(ms, "InitialUnknowns")
-        for i, _d in outputs:
-            SubElement(init_el, "Unknown", index=str(i), dependencies=" ".join(map(str, knowns)))
+        for i, _d in outputs:  # no dependencies: on all knowns (module docstring)
+            SubElement(init_el, "Unknown", index=str(i))
 
 
 def model_description(slave, tables) -> Element:
@@ -87,10 +108,12 @@ def model_description(slave, tables) -> Element:
     root = Element("fmiModelDescription", attrs)
     SubElement(root, "CoSimulation", dict(modelIdentifier=slave.modelName, **CAPABILITIES))
     _unit_definitions(root, tables)
+    _type_definitions(root, tables)
     cats = SubElement(root, "LogCategories")
     for name, text in slave.log_categories.items():
         SubElement(cats, "Category", name=name, description=text)
-    SubElement(root, "DefaultExperiment", startTime="0.0", stepSize=repr(float(cls.step_size)))
+    stop = {} if cls.stop_time is None else {"stopTime": repr(float(cls.stop_time))}
+    SubElement(root, "DefaultExperiment", dict(startTime="0.0", **stop, stepSize=repr(float(cls.step_size))))
     rows = _variables(tables)
     _model_variables(root, rows)
     _model_structure(root, rows)

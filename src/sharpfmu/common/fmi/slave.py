@@ -42,6 +42,7 @@ class SharpSlave(Fmi2Slave):
     model_name: ClassVar[str | None] = None  # set by the generated entry script (build_fmu)
     description: ClassVar[str | None] = None
     step_size: ClassVar[float] = 0.01  # DefaultExperiment stepSize
+    stop_time: ClassVar[float | None] = None  # DefaultExperiment stopTime (None: not written)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -82,9 +83,11 @@ class SharpSlave(Fmi2Slave):
             raise ValueError(f"variable {name!r} declared twice")
         self._tables[decl.type].add(decl)
 
-    def parameter(self, name, start, *, description, unit=None, shape=(), type=float):
-        """Declare a fixed parameter (set before initialization) with its start value."""
-        self._declare(name, "parameter", type, shape=tuple(shape), unit=unit, description=description, start=start)
+    def parameter(self, name, start, *, description, unit=None, shape=(), type=float, enumeration=None):
+        """Declare a fixed parameter (set before initialization) with its start value; an
+        ``enumeration`` (variables.Enumeration) makes an int parameter of that FMI type."""
+        self._declare(name, "parameter", type, shape=tuple(shape), unit=unit, description=description, start=start,
+                      enumeration=enumeration)
 
     def input(self, name, *, description, unit=None, shape=(), start=0, type=float):
         """Declare an input (set before each doStep); NaN/inf values are refused by doStep."""

@@ -20,6 +20,26 @@ _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
 @dataclass(frozen=True)
+class Enumeration:
+    """An FMI Enumeration type (TypeDefinitions/SimpleType): ``items`` the item names, their
+    values 0, 1, ... in that order; ``descriptions`` one text per item, or none."""
+
+    name: str
+    description: str
+    items: tuple
+    descriptions: tuple = ()
+
+    def __post_init__(self):
+        if not _NAME.match(self.name):
+            raise ValueError(f"enumeration name {self.name!r} is not an identifier")
+        if not self.items or len(set(self.items)) != len(self.items):
+            raise ValueError(f"enumeration {self.name}: items must be distinct and at least one, got {self.items}")
+        if self.descriptions and len(self.descriptions) != len(self.items):
+            raise ValueError(f"enumeration {self.name}: {len(self.descriptions)} descriptions "
+                             f"for {len(self.items)} items")
+
+
+@dataclass(frozen=True)
 class Declaration:
     """One structured variable: name, shape, base type, causality, unit, description, start."""
 
@@ -31,6 +51,7 @@ class Declaration:
     unit: str | None = None
     start: object = None  # scalar or array broadcast to shape; inputs and parameters only
     depends_on: tuple = ()  # names of inputs an output depends on directly (feedthrough)
+    enumeration: Enumeration | None = None  # an Integer of this Enumeration type (declaredType)
 
     def __post_init__(self):
         if not _NAME.match(self.name):
@@ -43,10 +64,15 @@ class Declaration:
             base_exponents(self.unit)
         if self.type == "String" and not (self.causality == "parameter" and self.shape == ()):
             raise ValueError(f"variable {self.name!r}: String variables are scalar parameters")
+        if self.enumeration is not None and self.type != "Integer":
+            raise ValueError(f"variable {self.name!r}: an Enumeration is an Integer, not a {self.type}")
         if self.causality != "output":
             start = np.broadcast_to(np.asarray(self.start, dtype=DTYPES[self.type]), self.shape)
             if self.type == "Real" and not np.all(np.isfinite(start)):
                 raise ValueError(f"variable {self.name!r}: start value must be finite")
+            if self.enumeration is not None and not np.all((start >= 0) & (start < len(self.enumeration.items))):
+                raise ValueError(f"variable {self.name!r}: start {start.tolist()} is not a value of "
+                                 f"{self.enumeration.name} (0 to {len(self.enumeration.items) - 1})")
 
     @property
     def size(self) -> int:
