@@ -72,6 +72,10 @@ def test_validates_with_the_partner_names(built, mode):
     frame = "output" if mode == "rigid" else "input"
     assert all(causality[v] == frame for v in FRAME) and all(causality[v] == "output" for v in OUT)
     assert ("F_total_a[3]" in causality) == (mode == "rigid") and causality["delta_T[1]"] == "parameter"
+    schedule = {v.name: v for v in u.md.modelVariables}["delta_schedule[1]"]  # set by fmi2SetInteger
+    assert schedule.type == "Enumeration" and schedule.declaredType.name == "ScheduleKind"
+    assert [(i.name, int(i.value)) for i in schedule.declaredType.items] == [
+        ("none", 0), ("step", 1), ("ramp", 2), ("doublet", 3)]
     u.close()
 
 

@@ -2,6 +2,7 @@
 fmpy (FMU2Slave, simulate_fmu) and libcosim with the result of UVLM called directly, steady
 start, rollback/serialize bit-exact, NaN and folding inputs refused with a logged reason, and
 coupled by hand to the beam FMU of the same case in one process (fmpy and libcosim)."""
+from dataclasses import replace
 from pathlib import Path
 import subprocess
 import sys
@@ -14,7 +15,7 @@ from fmpy.validation import validate_fmu
 
 from fmi_helpers import Instance, assert_step_refused
 from test_beam_fmu import names
-from sharpfmu.uvlm import UVLM, UVLMInputs, io
+from sharpfmu.uvlm import UVLM, Gust, UVLMInputs, io
 from sharpfmu.master.build import build_case, communication_step
 from sharpfmu.master.case import load_case
 
@@ -49,9 +50,9 @@ def library_outputs(out):
                  np.max(np.abs(out.Gamma_b))]
 
 
-def direct(n_steps, steady=False):
+def direct(n_steps, steady=False, gust=None):
     case = load_case(CASE)
-    params = case.uvlm_params()
+    params = replace(case.uvlm_params(), gust=gust)
     inputs = library_inputs(params)
     model = UVLM(params, inputs)
     out = model.solve_steady(inputs, DT) if steady else None
@@ -95,6 +96,23 @@ def test_fmu2slave_matches_the_library(built):
     expected = direct(N)
     np.testing.assert_array_equal(got, expected)
     assert expected[-5] > 0.2 and expected[-4] != 0.0  # wing CL; tail CL with its elevator
+
+
+def test_gust_kind_is_an_enumeration_set_by_its_integer(built):
+    """gust_kind is of the FMI Enumeration type GustKind and reaches the UVLM as an Integer: the
+    sharp-edged gust (2) of 1 m/s with its front downstream of the lattice (x0 = 100 m) gives the
+    library's Gust("sharp") bit for bit."""
+    var = {v.name: v for v in read_model_description(built["uvlm"]).modelVariables}
+    assert var["gust_kind"].declaredType.name == "GustKind"
+    assert [(i.name, int(i.value)) for i in var["gust_kind"].declaredType.items] == [
+        ("none", 0), ("1-cos", 1), ("sharp", 2)]
+    u = Instance(built["uvlm"], start={**START, "gust_kind": 2, "gust_amplitude": 1.0, "gust_x0": 100.0})
+    assert u.slave.getInteger([u.vr["gust_kind"]]) == [2]
+    u.step(DT, N)
+    got = np.array(u.real(*OUTPUTS))
+    u.close()
+    np.testing.assert_array_equal(got, direct(N, gust=Gust(kind="sharp", amplitude=1.0, x0=100.0)))
+    assert abs(got[-5] - direct(N)[-5]) > 1e-3  # the wing's CL moved by the gust
 
 
 def test_one_kernel_thread_gives_the_same_outputs(built):

@@ -5,6 +5,7 @@ import json
 from pathlib import Path
 import subprocess
 import sys
+from xml.etree import ElementTree as ET
 import zipfile
 
 import numpy as np
@@ -12,7 +13,7 @@ import pytest
 
 from sharpfmu.master.build import build_case
 from sharpfmu.master.cosim.system import CoupledSystem
-from sharpfmu.master.cosim.ssp import SSD, step_size
+from sharpfmu.master.cosim.ssp import NS, SSD, step_size
 
 ROOT = Path(__file__).resolve().parents[2]
 STEPS = 5
@@ -61,6 +62,10 @@ def test_ssp_holds_the_fmus_links_and_parameters(built):
         text = z.read(SSD).decode()
     assert text.count("<ssd:Connection ") == (4 * 27 * 3 + 3 + 3 + 4 + 3) + 2 * 27 * 3  # beam -> uvlm, uvlm -> beam
     assert 'name="V_inf"' in text and step_size(built["ssp"]) == 0.005
+    root = ET.fromstring(text)
+    uvlm = root.find(".//ssd:Component[@name='uvlm']", NS)  # an FMI Enumeration is bound as its Integer
+    assert uvlm.find("ssd:Connectors/ssd:Connector[@name='gust_kind']/ssc:Integer", NS) is not None
+    assert uvlm.find(".//ssv:Parameter[@name='gust_kind']/ssv:Integer", NS).get("value") == "0"
 
 
 def test_libcosim_on_the_ssp_agrees_with_the_master_in_jacobi_mode(built):

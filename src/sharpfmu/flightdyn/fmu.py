@@ -17,7 +17,7 @@ Both modes output one ``delta_<control>`` per control surface (the UVLM FMU's in
 from dataclasses import replace
 
 from sharpfmu.common import ports
-from sharpfmu.common.fmi import SharpSlave
+from sharpfmu.common.fmi import Enumeration, SharpSlave
 from sharpfmu.flightdyn.io import read
 from sharpfmu.flightdyn.params import Channel, FlightInputs, Schedule
 from sharpfmu.flightdyn.rigid_body import RigidBodyParams
@@ -26,6 +26,9 @@ from sharpfmu.flightdyn.vehicle import FlightDynamics
 
 DOCUMENT = "flightdyn.json"
 SCHEDULE = f"schedule kind: {', '.join(f'{i} {k}' for i, k in enumerate(KINDS))}"
+SCHEDULE_KIND = Enumeration("ScheduleKind", "command schedule s(tau), tau = (t - t0)/T (sharpfmu.flightdyn.schedules)",
+                            KINDS, ("s = 0", "s = 1 for tau >= 0", "s = clip(tau, 0, 1)",
+                                    "(1-cos) doublet: +A at tau = 1/2, -A at tau = 3/2, 0 after tau = 2"))
 TRIM_PORTS = {"delta": ports.delta_trim, "thrust": ports.thrust_trim}  # channel group prefix -> trim port
 
 
@@ -78,7 +81,7 @@ class FlightDynamicsSlave(SharpSlave):
         self.parameter_port(TRIM_PORTS[prefix], [c.trim for c in channels], description=f"trim {text} ({names})",
                             **self.sizes)
         self.parameter(f"{prefix}_schedule", [KINDS.index(c.schedule.kind) for c in channels], shape=k, type=int,
-                       description=f"{text} {SCHEDULE}")
+                       description=f"{text} {SCHEDULE}", enumeration=SCHEDULE_KIND)
         self.parameter(f"{prefix}_amplitude", [c.schedule.amplitude for c in channels], shape=k, unit=unit,
                        description=f"{text} schedule amplitude A (doublet: peak +A then -A)")
         self.parameter(f"{prefix}_t0", [c.schedule.start for c in channels], shape=k, unit="s",

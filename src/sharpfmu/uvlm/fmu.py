@@ -17,13 +17,15 @@ import numpy as np
 from pythonfmu.enums import Fmi2Status
 
 from sharpfmu.common import ports
-from sharpfmu.common.fmi import SharpSlave
+from sharpfmu.common.fmi import Enumeration, SharpSlave
 from sharpfmu.uvlm import UVLM, Gust, UVLMInputs
 from sharpfmu.uvlm import io as uvlm_io
 from sharpfmu.uvlm.paraview import UVLMSeries
 
 DOCUMENT_FILE = "uvlm.json"
 GUST_KINDS = {0: None, 1: "1-cos", 2: "sharp"}  # Integer parameter gust_kind -> Gust.kind
+GUST_KIND = Enumeration("GustKind", "gust profile (sharpfmu.uvlm.gust)", ("none", "1-cos", "sharp"),
+                        ("no gust", "one-minus-cosine over gust_length", "sharp-edged"))
 
 INPUTS = ports.NODAL_STATE + ports.FRAME_MOTION  # the UVLMInputs fields of the same names
 # inputs whose text here says more than the port's
@@ -56,7 +58,8 @@ class UVLMSlave(SharpSlave):
                 ("gust_x0", gust.x0, "m", "x_G of the gust front at t = 0")):
             self.parameter(name, value, unit=unit, description=text)
         kind = {v: k for k, v in GUST_KINDS.items()}[p.gust.kind if p.gust else None]
-        self.parameter("gust_kind", kind, type=int, description="gust: 0 none, 1 one-minus-cosine, 2 sharp-edged")
+        self.parameter("gust_kind", kind, type=int, description="gust: 0 none, 1 one-minus-cosine, 2 sharp-edged",
+                       enumeration=GUST_KIND)
         self.parameter("wake_rows", p.wake_rows, type=int, description="wake rows kept per surface (truncation)")
         self.parameter("free_wake", p.free_wake, type=bool,
                        description="convect the wake with the induced velocities (free) or the free stream")

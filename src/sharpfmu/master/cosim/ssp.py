@@ -39,13 +39,19 @@ def _q(tag):
     return f"{{{NS[prefix]}}}{name}"
 
 
+def _type(var):
+    """The SSP type of an FMI variable: its own, Integer for an Enumeration (the type it is set by;
+    ecos and libcosim read no ssv:Enumeration)."""
+    return "Integer" if var.type == "Enumeration" else var.type
+
+
 def _value(parent, var, value):
     """ssv:Real / ssv:Integer / ssv:Boolean / ssv:String with ``value`` (or the variable's start)."""
     value = var.start if value is None else value
     text = {"Real": lambda v: repr(float(v)), "Integer": lambda v: str(int(v)),
             "Boolean": lambda v: "true" if v in (True, 1, "true", "1") else "false",
-            "String": lambda v: "" if v is None else str(v)}[var.type](value)
-    ET.SubElement(parent, _q(f"ssv:{var.type}"), value=text)
+            "String": lambda v: "" if v is None else str(v)}[_type(var)](value)
+    ET.SubElement(parent, _q(f"ssv:{_type(var)}"), value=text)
 
 
 def ssd(name, models, dt, start=None):
@@ -67,7 +73,7 @@ def ssd(name, models, dt, start=None):
         connectors = ET.SubElement(comp, _q("ssd:Connectors"))
         for n, kind in {**{n: v.causality for n, v in bound.items()}, **connected}.items():
             c = ET.SubElement(connectors, _q("ssd:Connector"), name=n, kind=kind)
-            ET.SubElement(c, _q(f"ssc:{m.variables[n].type}"))
+            ET.SubElement(c, _q(f"ssc:{_type(m.variables[n])}"))
         values = ET.SubElement(ET.SubElement(ET.SubElement(comp, _q("ssd:ParameterBindings")),
                                              _q("ssd:ParameterBinding")), _q("ssd:ParameterValues"))
         params = ET.SubElement(ET.SubElement(values, _q("ssv:ParameterSet"), version="1.0", name="initialValues"),

@@ -68,15 +68,15 @@ class Unit:
         self.fmu.exitInitializationMode()
 
     def enter_initialization(self, t0=0.0, values=None):
-        """Setup, initialization mode, start values set: outputs may be read and inputs set
-        (connected values) before ``fmu.exitInitializationMode()``."""
+        """Setup, initialization mode, start values set (an Enumeration by its Integer value):
+        outputs may be read and inputs set (connected values) before ``fmu.exitInitializationMode()``."""
         self.fmu.setupExperiment(startTime=t0)
         self.fmu.enterInitializationMode()
         for name, value in (values or {}).items():
             var = self.variables.get(name)
             if var is None:
                 raise KeyError(f"{self.name}: no variable {name!r}")
-            setter = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger,
+            setter = {"Real": self.fmu.setReal, "Integer": self.fmu.setInteger, "Enumeration": self.fmu.setInteger,
                       "Boolean": self.fmu.setBoolean, "String": self.fmu.setString}[var.type]
             setter([var.valueReference], [value])
 
