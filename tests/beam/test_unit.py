@@ -127,6 +127,7 @@ def _mutate(doc, path, value):
     (("static_start", "load_steps"), 0, "static_start.load_steps: expected an integer >= 1"),
     (("tip_node",), 9, "tip_node: expected an integer 0..8"),
     (("step_size",), 0.0, "step_size: must be > 0"),
+    (("stop_time",), -1.0, "stop_time: must be > 0"),
 ])
 def test_bad_document_names_the_field(tmp_path, path, value, message):
     doc = beam_io.to_document(clamped_params())

@@ -125,6 +125,7 @@ def test_step_refuses_bad_dt_and_inputs():
     ({"dynamics": "elastic"}, "dynamics: 'elastic' is not one of flexible, rigid"),
     ({"step_size": 0.0}, "step_size: must be > 0"),
     ({"step_size": None}, "step_size: expected a finite number"),
+    ({"stop_time": 0.0}, "stop_time: must be > 0"),
     ({"altitude_0": np.inf}, "altitude_0: expected a finite number"),
     ({"altitude_0": 90000.0}, "altitude_0: altitude 90000.0 m is outside"),
     ({"rho": -1.0}, "rho: must be > 0"),

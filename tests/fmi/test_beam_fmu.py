@@ -15,7 +15,7 @@ from fmpy.validation import validate_fmu
 from fmi_helpers import Instance, LogCapture, assert_step_refused
 from sharpfmu.beam import io as beam_io
 from sharpfmu.beam.solver import BeamSolver, FrameState, NewtonSettings
-from sharpfmu.master.build import DEFAULT_STEP, build_case, communication_step
+from sharpfmu.master.build import DEFAULT_STEP, build_case, communication_step, stop_time
 from sharpfmu.master.case import load_case
 from sharpfmu.master.case.study import DynamicSettings
 
@@ -211,9 +211,9 @@ def test_default_step_is_the_cases_dt(built):
 
 
 def test_resources_hold_the_beam_params_document_only(built, tmp_path):
-    """beam.fmu carries its BeamParams (case.beam_params at communication_step) and no case file;
-    its DefaultExperiment step is that document's step_size."""
-    for name, dt in (("cantilever", DEFAULT_STEP), ("frame_table1", 0.01)):
+    """beam.fmu carries its BeamParams (case.beam_params at communication_step and stop_time) and no
+    case file; its DefaultExperiment step and stop are that document's (stop: [study.dynamic] t_end)."""
+    for name, dt, stop in (("cantilever", DEFAULT_STEP, None), ("frame_table1", 0.01, "10.0")):
         case = load_case(CASES / f"{name}.toml")
         assert communication_step(case) == dt
         with zipfile.ZipFile(built[name]) as z:
@@ -221,8 +221,10 @@ def test_resources_hold_the_beam_params_document_only(built, tmp_path):
             assert data == ["resources/beam.json"]
             (tmp_path / f"{name}.json").write_bytes(z.read("resources/beam.json"))
         params = beam_io.read(tmp_path / f"{name}.json")
-        assert beam_io.to_document(params) == beam_io.to_document(case.beam_params(dt))
-        assert float(read_model_description(str(built[name])).defaultExperiment.stepSize) == params.step_size == dt
+        assert beam_io.to_document(params) == beam_io.to_document(replace(case.beam_params(dt), stop_time=stop_time(case)))
+        experiment = read_model_description(str(built[name])).defaultExperiment
+        assert float(experiment.stepSize) == params.step_size == dt
+        assert experiment.stopTime == stop
 
 
 def test_thrust_input_drives_the_engine_follower_force(tmp_path):

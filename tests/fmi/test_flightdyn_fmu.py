@@ -1,6 +1,7 @@
 """The flightdyn FMU of a case (rigid and flexible modes): validated, run in fmpy (FMU2Slave,
 simulate_fmu) and libcosim with the result of FlightDynamics called directly, rollback and
 serialize bit-exact, NaN refused, the shared conformance checker."""
+from dataclasses import replace
 from pathlib import Path
 import subprocess
 import sys
@@ -13,7 +14,7 @@ from fmpy.validation import validate_fmu
 
 from fmi_helpers import Instance, assert_step_refused
 from sharpfmu.flightdyn import FlightDynamics, FlightInputs, euler_321_to_quat, io
-from sharpfmu.master.build import build_unit, communication_step
+from sharpfmu.master.build import build_unit, communication_step, stop_time
 from sharpfmu.master.case import load_case
 from sharpfmu.master.case.flight import flight_params
 
@@ -156,16 +157,20 @@ def test_rollback_and_serialize_are_bit_exact(built):
 
 @pytest.mark.parametrize("mode", ["rigid", "flexible"])
 def test_resources_hold_the_parameter_document_only(built, mode, tmp_path):
-    """No case file in the FMU: its document is flight_params of the case at the case's communication step."""
+    """No case file in the FMU: its document is flight_params of the case at the case's communication
+    step and stop time."""
     path, fmu = built[mode]
     case = load_case(path)
     with zipfile.ZipFile(fmu) as z:
         assert [n for n in z.namelist() if n.endswith(".json")] == ["resources/flightdyn.json"]  # no case.json
         (tmp_path / "flightdyn.json").write_bytes(z.read("resources/flightdyn.json"))
-    expected = io.write(flight_params(case, communication_step(case)), tmp_path / "expected.json")
+    expected = io.write(replace(flight_params(case, communication_step(case)), stop_time=stop_time(case)),
+                        tmp_path / "expected.json")
     assert (tmp_path / "flightdyn.json").read_text() == expected.read_text()
     assert io.read(expected).dynamics == mode
-    assert read_model_description(str(fmu)).defaultExperiment.stepSize == str(communication_step(case))
+    experiment = read_model_description(str(fmu)).defaultExperiment
+    assert experiment.stepSize == str(communication_step(case))
+    assert experiment.stopTime == "0.1"  # wing_tail's [study] dynamic t_end
 
 
 def test_parameters_override_the_document_and_bad_ones_are_named(built):

@@ -16,7 +16,7 @@ from fmpy.validation import validate_fmu
 from fmi_helpers import Instance, assert_step_refused
 from test_beam_fmu import names
 from sharpfmu.uvlm import UVLM, Gust, UVLMInputs, io
-from sharpfmu.master.build import build_case, communication_step
+from sharpfmu.master.build import build_case, communication_step, stop_time
 from sharpfmu.master.case import load_case
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -78,13 +78,15 @@ def test_validates_and_declares_the_beam_names(built):
 
 
 def test_carries_the_uvlm_document_only(built, tmp_path):
-    """resources/ holds the unit's document (no case file): the case's at its communication step."""
+    """resources/ holds the unit's document (no case file): the case's at its communication step and
+    stop time ([study] dynamic t_end = 0.1 s, the DefaultExperiment's stopTime)."""
     with zipfile.ZipFile(built["uvlm"]) as z:
         assert [n for n in z.namelist() if n.endswith(".json")] == ["resources/uvlm.json"]
         carried = z.read("resources/uvlm.json").decode()
     case = load_case(CASE)
-    io.write(case.uvlm_document(communication_step(case)), tmp_path / "expected.json")
+    io.write(replace(case.uvlm_document(communication_step(case)), stop_time=stop_time(case)), tmp_path / "expected.json")
     assert carried == (tmp_path / "expected.json").read_text()
+    assert read_model_description(str(built["uvlm"])).defaultExperiment.stopTime == "0.1"
     assert io.read(tmp_path / "expected.json").controls == ("elevator",)
 
 

@@ -63,6 +63,7 @@ def test_ssp_holds_the_fmus_links_and_parameters(built):
     assert text.count("<ssd:Connection ") == (4 * 27 * 3 + 3 + 3 + 4 + 3) + 2 * 27 * 3  # beam -> uvlm, uvlm -> beam
     assert 'name="V_inf"' in text and step_size(built["ssp"]) == 0.005
     root = ET.fromstring(text)
+    assert root.find("ssd:DefaultExperiment", NS).get("stopTime") == "0.1"  # wing_tail's [study] dynamic t_end
     uvlm = root.find(".//ssd:Component[@name='uvlm']", NS)  # an FMI Enumeration is bound as its Integer
     assert uvlm.find("ssd:Connectors/ssd:Connector[@name='gust_kind']/ssc:Integer", NS) is not None
     assert uvlm.find(".//ssv:Parameter[@name='gust_kind']/ssv:Integer", NS).get("value") == "0"

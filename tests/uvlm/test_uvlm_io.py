@@ -114,6 +114,7 @@ def _set(data, path, value):
     ("controls[0]", "1elevator", "controls: '1elevator' is not an identifier"),
     ("controls[0]", 3, r"controls\[0\]: expected a string, got 3"),
     ("step_size", 0.0, "step_size must be positive and finite, got 0.0"),
+    ("stop_time", 0.0, "stop_time must be positive and finite, got 0.0"),
     ("steady_start", "yes", "steady_start: expected true or false, got 'yes'"),
     ("name", "", "name must be a non-empty string"),
 ])

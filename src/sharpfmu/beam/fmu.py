@@ -51,7 +51,7 @@ class BeamSlave(SharpSlave):
     def declare(self):
         self.params = p = beam_io.read(self.resource(PARAMS_FILE))
         n, free, engines = p.n_nodes, p.free_flight, p.engines
-        type(self).step_size = p.step_size  # DefaultExperiment stepSize (class of this FMU only)
+        type(self).step_size, type(self).stop_time = p.step_size, p.stop_time  # DefaultExperiment (this FMU's class)
         self.parameter("sigma", p.sigma, unit="1",
                        description="flexibility sigma (Table 4): divides the torsional and bending stiffness of the sigma-scaled sections")
         self.parameter("alpha", p.newmark.alpha, unit="1",

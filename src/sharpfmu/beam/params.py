@@ -47,6 +47,7 @@ class BeamParams:
     static_start : StaticStart (clamped structures)
     tip_node     : node reported as the tip (R_tip_a, R_tip_G); None: the last node
     step_size    : s, the communication step the unit is built for
+    stop_time    : s, the end time of the case's run (the FMU's DefaultExperiment stopTime), or None
     """
     model: BeamModel
     sigma: float = 1.0
@@ -60,6 +61,7 @@ class BeamParams:
     static_start: StaticStart = StaticStart()
     tip_node: int | None = None
     step_size: float = 0.01
+    stop_time: float | None = None
 
     def __post_init__(self):
         if not isinstance(self.model, BeamModel):
@@ -93,6 +95,8 @@ class BeamParams:
             object.__setattr__(self, "tip_node", n - 1)
         object.__setattr__(self, "tip_node", index("tip_node", self.tip_node, n))
         finite_number("step_size", self.step_size, positive=True)
+        if self.stop_time is not None:
+            finite_number("stop_time", self.stop_time, positive=True)
 
     @property
     def name(self):

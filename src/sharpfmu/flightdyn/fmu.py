@@ -39,7 +39,7 @@ class FlightDynamicsSlave(SharpSlave):
 
     def declare(self):
         self.params = p = read(self.resource(DOCUMENT))
-        type(self).step_size = p.step_size
+        type(self).step_size, type(self).stop_time = p.step_size, p.stop_time  # DefaultExperiment
         self.sizes = {ports.CONTROLS: len(p.controls), ports.ENGINES: len(p.propulsion)}
         self.control_ports = [ports.control(c.name) for c in p.controls]
         self.parameter("altitude_0", p.altitude_0, unit="m", description="geometric altitude of the origin of G")

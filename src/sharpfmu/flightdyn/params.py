@@ -84,6 +84,7 @@ class FlightParams:
     attitude_0        : (3,) rad  initial Euler angles 3-2-1 (roll, pitch, yaw) of a in G (rigid mode)
     p_G_0             : (3,) m  initial position of the origin of a in G (rigid mode)
     gravity, g_G      : apply the gravitational acceleration g_G [m/s2] in G (rigid mode)
+    stop_time         : s  end time of the case's run (the FMU's DefaultExperiment stopTime), or None
     """
     case: str
     dynamics: str
@@ -101,6 +102,7 @@ class FlightParams:
     p_G_0: np.ndarray = field(default_factory=lambda: np.zeros(3))
     gravity: bool = False
     g_G: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, -9.80665]))
+    stop_time: float | None = None
 
     def __post_init__(self):
         """Check every field; ValueError naming the first bad one."""
@@ -109,6 +111,8 @@ class FlightParams:
         if self.dynamics not in DYNAMICS:
             raise ValueError(f"dynamics: {self.dynamics!r} is not one of {', '.join(DYNAMICS)}")
         object.__setattr__(self, "step_size", finite_number("step_size", self.step_size, positive=True))
+        if self.stop_time is not None:
+            object.__setattr__(self, "stop_time", finite_number("stop_time", self.stop_time, positive=True))
         object.__setattr__(self, "altitude_0", finite_number("altitude_0", self.altitude_0))
         if self.rho is not None:
             object.__setattr__(self, "rho", finite_number("rho", self.rho, positive=True))

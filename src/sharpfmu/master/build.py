@@ -2,10 +2,12 @@
 out_dir/system.ssp wiring them (sharpfmu.master.cosim.ssp).
 
 Each unit is one entry of ``UNITS`` (name -> builder); a builder writes its model data
+(the unit's document at ``communication_step`` and ``stop_time``, the FMU's DefaultExperiment)
 into a folder and returns (slave class, resource files). The FMU's model name, which
 names its binary and entry module, is ``<case name>_<unit>`` so that the FMUs of
 different cases and units can live in one process (docs/fmi.md).
 """
+from dataclasses import replace
 from pathlib import Path
 import re
 import shutil
@@ -26,21 +28,22 @@ def _beam(case, data_dir, tip=None):
     """Beam FMU: its BeamParams document (sharpfmu.beam.io) at the communication step, tip node
     ``tip`` (a node reference, default sharpfmu.master.settings.tip_node)."""
     path = data_dir / beam_fmu.PARAMS_FILE
-    beam_io.write(case.beam_params(communication_step(case), tip), path)
+    beam_io.write(replace(case.beam_params(communication_step(case), tip), stop_time=stop_time(case)), path)
     return beam_fmu.BeamSlave, [path]
 
 
 def _uvlm(case, data_dir):
     """UVLM FMU: the unit's document (sharpfmu.uvlm.io) at the communication step."""
     path = data_dir / uvlm_fmu.DOCUMENT_FILE
-    uvlm_io.write(case.uvlm_document(communication_step(case)), path)
+    uvlm_io.write(replace(case.uvlm_document(communication_step(case)), stop_time=stop_time(case)), path)
     return uvlm_fmu.UVLMSlave, [path]
 
 
 def _flightdyn(case, data_dir, dynamics=None):
     """flightdyn FMU: its parameter document (sharpfmu.flightdyn.io) with the case's communication
     step and the mode (``dynamics``, default [flight] dynamics)."""
-    path = flightdyn_io.write(flight_params(case, communication_step(case), dynamics), data_dir / flightdyn_fmu.DOCUMENT)
+    params = replace(flight_params(case, communication_step(case), dynamics), stop_time=stop_time(case))
+    path = flightdyn_io.write(params, data_dir / flightdyn_fmu.DOCUMENT)
     return flightdyn_fmu.FlightDynamicsSlave, [path]
 
 
@@ -82,6 +85,13 @@ def communication_step(case, dt=None):
         (case.aero.step_size(case.surfaces) if case.surfaces else DEFAULT_STEP)
 
 
+def stop_time(case):
+    """The end time of a case's run [s] (every FMU's DefaultExperiment stopTime, the SSP's), the
+    one rule: [study.simulate] t_end, else [study.dynamic] t_end, else None."""
+    dynamic = case.study.dynamic
+    return case.study.simulate.t_end or (dynamic.t_end if dynamic else None)
+
+
 def build_case(case_path, out_dir, tip=None) -> dict:
     """Build every unit the case has into ``out_dir``, and the SSP file when there are several;
     returns {unit: path of its FMU} (and "ssp": path of the SSP file)."""
@@ -89,6 +99,6 @@ def build_case(case_path, out_dir, tip=None) -> dict:
     options = {"beam": {"tip": tip}}
     built = {unit: build_unit(case, unit, out_dir, **options.get(unit, {})) for unit in UNITS if NEEDS[unit](case)}
     if len(built) > 1:
-        built["ssp"] = write_ssp(Path(out_dir) / "system.ssp", built,
-                                 communication_step(case), name=case.name)
+        built["ssp"] = write_ssp(Path(out_dir) / "system.ssp", built, communication_step(case),
+                                 name=case.name, stop_time=stop_time(case))
     return built

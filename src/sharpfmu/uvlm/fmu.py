@@ -43,7 +43,7 @@ class UVLMSlave(SharpSlave):
         self.document = doc = uvlm_io.read(self.resource(DOCUMENT_FILE))
         self._vtk = None  # (folder, UVLMSeries): file output, not FMU state
         p, n = doc.params, doc.params.n_nodes
-        type(self).step_size = doc.step_size  # DefaultExperiment: wake panel = chordwise panel
+        type(self).step_size, type(self).stop_time = doc.step_size, doc.stop_time  # DefaultExperiment
         gust = p.gust or Gust(amplitude=0.0)
         self.gust_direction_G = gust.direction_G
         self.parameter("V_inf", p.V_inf, unit="m/s", description="free-stream speed")

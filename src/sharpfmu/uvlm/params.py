@@ -154,12 +154,14 @@ class UVLMDocument:
                    panel step of its steady start (dt ~ c/(M V_inf))
     controls     : control-surface names, in the order of ``UVLMInputs.delta`` (Surface.control_index)
     steady_start : start from the steady solution of the initial inputs (else from rest, no wake)
+    stop_time    : s  the end time of the case's run (the FMU's DefaultExperiment stopTime), or None
     """
     name: str
     params: UVLMParams
     step_size: float
     controls: tuple = ()
     steady_start: bool = False
+    stop_time: float | None = None
 
     def validate(self):
         """Raise ValueError naming the first bad field."""
@@ -167,6 +169,8 @@ class UVLMDocument:
             raise ValueError(f"name must be a non-empty string, got {self.name!r}")
         if not (np.isfinite(self.step_size) and self.step_size > 0):
             raise ValueError(f"step_size must be positive and finite, got {self.step_size}")
+        if self.stop_time is not None and not (np.isfinite(self.stop_time) and self.stop_time > 0):
+            raise ValueError(f"stop_time must be positive and finite, got {self.stop_time}")
         self.params.validate()
         for c in self.controls:
             if not (isinstance(c, str) and c.isidentifier()):

@@ -54,8 +54,9 @@ def _value(parent, var, value):
     ET.SubElement(parent, _q(f"ssv:{_type(var)}"), value=text)
 
 
-def ssd(name, models, dt, start=None):
-    """The SystemStructureDescription element of ``models`` [_Model]; ``start`` {unit: {name: value}}."""
+def ssd(name, models, dt, start=None, stop_time=None):
+    """The SystemStructureDescription element of ``models`` [_Model]; ``start`` {unit: {name: value}};
+    ``stop_time`` [s] the DefaultExperiment's (None: none)."""
     for prefix, uri in NS.items():
         ET.register_namespace(prefix, uri)
     start = start or {}
@@ -85,19 +86,21 @@ def ssd(name, models, dt, start=None):
         for n in names:
             ET.SubElement(conns, _q("ssd:Connection"), startElement=src.name, startConnector=n,
                           endElement=dst.name, endConnector=n)
-    experiment = ET.SubElement(root, _q("ssd:DefaultExperiment"), startTime="0.0")
+    stop = {} if stop_time is None else {"stopTime": repr(float(stop_time))}
+    experiment = ET.SubElement(root, _q("ssd:DefaultExperiment"), startTime="0.0", **stop)
     annotation = ET.SubElement(ET.SubElement(experiment, _q("ssd:Annotations")), _q("ssc:Annotation"),
                                type="com.opensimulationplatform")
     ET.SubElement(ET.SubElement(annotation, _q("osp:Algorithm")), _q("osp:FixedStepAlgorithm"), baseStepSize=repr(dt))
     return root
 
 
-def write_ssp(path, fmus, dt, start=None, name=None):
+def write_ssp(path, fmus, dt, start=None, name=None, stop_time=None):
     """``path`` (.ssp): SystemStructure.ssd and resources/<unit>.fmu of ``fmus`` {unit: path}
-    in the stepping order given; ``dt`` [s] the communication step; ``start`` {unit: {name: value}}."""
+    in the stepping order given; ``dt`` [s] the communication step; ``start`` {unit: {name: value}};
+    ``stop_time`` [s] the end of the DefaultExperiment (None: none)."""
     path = Path(path)
     models = [_Model(u, p) for u, p in fmus.items()]
-    tree = ET.ElementTree(ssd(name or path.stem, models, dt, start))
+    tree = ET.ElementTree(ssd(name or path.stem, models, dt, start, stop_time))
     ET.indent(tree)
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr(SSD, ET.tostring(tree.getroot(), xml_declaration=True, encoding="utf-8"))

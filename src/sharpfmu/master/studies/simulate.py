@@ -21,7 +21,7 @@ from tqdm import tqdm
 
 from sharpfmu.common.vtk import Series
 from sharpfmu.master.analyses.trim import TrimError, TrimProblem, trim
-from sharpfmu.master.build import NEEDS, build_case, communication_step
+from sharpfmu.master.build import NEEDS, build_case, communication_step, stop_time
 from sharpfmu.master.case import load_case
 from sharpfmu.master.cosim import StepRejected
 from sharpfmu.master.cosim.schemes import StepReport
@@ -63,10 +63,10 @@ class SimulationResult:
 
 
 def _time_grid(case, dt, t_end):
-    """dt (sharpfmu.master.build.communication_step) and number of steps to t_end (else the case's)."""
-    d = case.study.dynamic
+    """dt (sharpfmu.master.build.communication_step) and number of steps to t_end (else the
+    case's, sharpfmu.master.build.stop_time)."""
     dt = communication_step(case, dt)
-    t_end = t_end or case.study.simulate.t_end or (d.t_end if d else None)
+    t_end = t_end or stop_time(case)
     if t_end is None:
         raise RunError(f"simulate: {case.name} has no [study.dynamic] or [study.simulate] t_end: give t_end")
     return dt, int(np.ceil(t_end / dt - 1e-9))
