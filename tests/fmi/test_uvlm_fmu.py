@@ -16,7 +16,7 @@ from fmpy.validation import validate_fmu
 from fmi_helpers import Instance, assert_step_refused
 from test_beam_fmu import names
 from sharpfmu.uvlm import UVLM, Gust, UVLMInputs, io
-from sharpfmu.master.build import build_case, communication_step, stop_time
+from sharpfmu.master.build import build_case, build_unit, communication_step, stop_time
 from sharpfmu.master.case import load_case
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -115,6 +115,23 @@ def test_gust_kind_is_an_enumeration_set_by_its_integer(built):
     u.close()
     np.testing.assert_array_equal(got, direct(N, gust=Gust(kind="sharp", amplitude=1.0, x0=100.0)))
     assert abs(got[-5] - direct(N)[-5]) > 1e-3  # the wing's CL moved by the gust
+
+
+def test_control_trim_is_the_start_of_its_input(built, tmp_path):
+    """[controls.elevator] trim is the start of the uvlm's delta_elevator (the flightdyn's initial
+    command; in a clamped case the deflection held): the FMU of the case with trim = 0.05 stepped
+    from its start values equals the wing_tail FMU given delta_elevator = 0.05."""
+    path = tmp_path / "trimmed.toml"
+    path.write_text(CASE.read_text() + "\n[controls.elevator]\ntrim = 0.05\n")
+    fmu = build_unit(load_case(path), "uvlm", tmp_path)
+    assert {v.name: v for v in read_model_description(str(fmu)).modelVariables}["delta_elevator"].start == "0.05"
+    runs = []
+    for f, start in ((fmu, {}), (built["uvlm"], {"delta_elevator": 0.05})):
+        u = Instance(f, start=start)
+        u.step(DT, N)
+        runs.append(np.array(u.real(*OUTPUTS)))
+        u.close()
+    np.testing.assert_array_equal(*runs)
 
 
 def test_one_kernel_thread_gives_the_same_outputs(built):

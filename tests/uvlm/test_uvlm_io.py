@@ -25,7 +25,7 @@ def document():
                         wake_rows=17, free_wake=True, core_radius=0.02, epsilon=0.5, second_order_Gamma_dot=False,
                         gust=gust, ref_point_a=np.array([0.1, 0.0, -0.05]))
     return UVLMDocument(name="two_surfaces", params=params, step_size=0.1 / 3, controls=("elevator",),
-                        steady_start=True)
+                        delta_trim=(0.1 / 3,), steady_start=True, stop_time=2.0 / 3)
 
 
 def assert_identical(a, b, where="document"):
@@ -60,7 +60,7 @@ def test_round_trip_is_exact_in_every_field(tmp_path):
 def test_round_trip_without_gust_or_controls(tmp_path):
     doc = document()
     p = doc.params
-    doc = replace(doc, controls=(), params=replace(p, gust=None, surfaces=(p.surfaces[0],)))
+    doc = replace(doc, controls=(), delta_trim=(), params=replace(p, gust=None, surfaces=(p.surfaces[0],)))
     io.write(doc, tmp_path / "uvlm.json")
     assert_identical(doc, io.read(tmp_path / "uvlm.json"))
 
@@ -113,6 +113,7 @@ def _set(data, path, value):
     ("controls", [], "controls: 0 names for the 1 control indices of the surfaces"),
     ("controls[0]", "1elevator", "controls: '1elevator' is not an identifier"),
     ("controls[0]", 3, r"controls\[0\]: expected a string, got 3"),
+    ("delta_trim", [], r"delta_trim: expected 1 finite deflections \(one per control\), got \[\]"),
     ("step_size", 0.0, "step_size must be positive and finite, got 0.0"),
     ("stop_time", 0.0, "stop_time must be positive and finite, got 0.0"),
     ("steady_start", "yes", "steady_start: expected true or false, got 'yes'"),

@@ -75,8 +75,8 @@ class UVLMSlave(SharpSlave):
             self.input_port(port, start=p.R0_a if port is ports.R_a else None,
                             description=DESCRIPTIONS.get(port.name), n_nodes=n)
         self.controls = [ports.control(name) for name in doc.controls]
-        for port in self.controls:
-            self.input_port(port)
+        for port, trim in zip(self.controls, doc.delta_trim):
+            self.input_port(port, start=trim)  # the flightdyn's initial command
         for port in OUTPUTS:
             self.output_port(port, n_nodes=n)
         for name, unit, text in (("F_total_G", "N", "resultant aerodynamic force in G"),

@@ -14,7 +14,8 @@ from sharpfmu.uvlm.params import Gust, Surface, UVLMDocument, UVLMParams
 FORMAT = "sharpfmu.uvlm/1"  # the document's "format": kind and version of this layout
 
 # what the bare tuple / ndarray annotations of the dataclasses hold
-TYPES = {(UVLMDocument, "controls"): tuple[str, ...], (UVLMParams, "surfaces"): tuple[Surface, ...],
+TYPES = {(UVLMDocument, "controls"): tuple[str, ...], (UVLMDocument, "delta_trim"): tuple[float, ...],
+         (UVLMParams, "surfaces"): tuple[Surface, ...],
          (UVLMParams, "R0_a"): NDArray[np.float64], (UVLMParams, "ref_point_a"): NDArray[np.float64],
          (UVLMParams, "gust"): Gust | None, (Surface, "node_indices"): NDArray[np.int64],
          (Surface, "xi_a"): NDArray[np.float64], (Gust, "direction_G"): tuple[float, ...]}

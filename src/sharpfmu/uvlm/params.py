@@ -153,6 +153,7 @@ class UVLMDocument:
     step_size    : s  communication step: the FMU's DefaultExperiment stepSize and the wake
                    panel step of its steady start (dt ~ c/(M V_inf))
     controls     : control-surface names, in the order of ``UVLMInputs.delta`` (Surface.control_index)
+    delta_trim   : rad  trim deflection per control (the start values of the FMU's inputs delta_NAME)
     steady_start : start from the steady solution of the initial inputs (else from rest, no wake)
     stop_time    : s  the end time of the case's run (the FMU's DefaultExperiment stopTime), or None
     """
@@ -160,6 +161,7 @@ class UVLMDocument:
     params: UVLMParams
     step_size: float
     controls: tuple = ()
+    delta_trim: tuple = ()
     steady_start: bool = False
     stop_time: float | None = None
 
@@ -180,6 +182,9 @@ class UVLMDocument:
         if len(self.controls) != self.params.n_controls:
             raise ValueError(f"controls: {len(self.controls)} names for the {self.params.n_controls} "
                              "control indices of the surfaces")
+        if len(self.delta_trim) != len(self.controls) or not np.all(np.isfinite(self.delta_trim)):
+            raise ValueError(f"delta_trim: expected {len(self.controls)} finite deflections (one per control), "
+                             f"got {list(self.delta_trim)}")
 
 
 @dataclass

@@ -150,10 +150,11 @@ class Case:
 
     def uvlm_document(self, step_size):
         """sharpfmu.uvlm UVLMDocument, the uvlm FMU's model data: ``uvlm_params()``, the control
-        names, [aero] steady_start and the communication step ``step_size`` [s]
+        names and [controls.NAME] trims, [aero] steady_start and the communication step ``step_size`` [s]
         (sharpfmu.master.build.communication_step)."""
         return UVLMDocument(name=self.name, params=self.uvlm_params(), step_size=step_size,
-                            controls=self.controls, steady_start=self.aero.steady_start)
+                            controls=self.controls, delta_trim=tuple(c.trim for c in self.flight.controls),
+                            steady_start=self.aero.steady_start)
 
     def total_mass(self):
         """Beam mass (sum of m L per element) plus lumped masses [kg]."""
