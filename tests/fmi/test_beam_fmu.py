@@ -221,7 +221,8 @@ def test_resources_hold_the_beam_params_document_only(built, tmp_path):
             assert data == ["resources/beam.json"]
             (tmp_path / f"{name}.json").write_bytes(z.read("resources/beam.json"))
         params = beam_io.read(tmp_path / f"{name}.json")
-        assert beam_io.to_document(params) == beam_io.to_document(replace(case.beam_params(dt), stop_time=stop_time(case)))
+        expected = replace(case.beam_params(dt), stop_time=stop_time(case))
+        assert beam_io.to_document(params) == beam_io.to_document(expected)
         experiment = read_model_description(str(built[name])).defaultExperiment
         assert float(experiment.stepSize) == params.step_size == dt
         assert experiment.stopTime == stop

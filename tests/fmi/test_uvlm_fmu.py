@@ -84,7 +84,8 @@ def test_carries_the_uvlm_document_only(built, tmp_path):
         assert [n for n in z.namelist() if n.endswith(".json")] == ["resources/uvlm.json"]
         carried = z.read("resources/uvlm.json").decode()
     case = load_case(CASE)
-    io.write(replace(case.uvlm_document(communication_step(case)), stop_time=stop_time(case)), tmp_path / "expected.json")
+    expected = replace(case.uvlm_document(communication_step(case)), stop_time=stop_time(case))
+    io.write(expected, tmp_path / "expected.json")
     assert carried == (tmp_path / "expected.json").read_text()
     assert read_model_description(str(built["uvlm"])).defaultExperiment.stopTime == "0.1"
     assert io.read(tmp_path / "expected.json").controls == ("elevator",)
