@@ -1,6 +1,6 @@
-"""sharpfmu.master.cosim.ssp: the SSP file of a case run in libcosim (its own master) agrees with
-sharpfmu.master.cosim.system in Jacobi mode (no predictor); libcosim reads the beam's initial outputs
-in initialization mode (the FMI base publishes them there)."""
+"""sharpfmu.master.cosim.ssp: the SSP file of a case run in libcosim and ecos (their own masters)
+agrees with sharpfmu.master.cosim.system in Jacobi mode (no predictor); libcosim and ecos read the
+beam's initial outputs in initialization mode (the FMI base publishes them there)."""
 import json
 from pathlib import Path
 import subprocess
@@ -13,7 +13,7 @@ import pytest
 
 from sharpfmu.master.build import build_case
 from sharpfmu.master.cosim.system import CoupledSystem
-from sharpfmu.master.cosim.ssp import NS, SSD, step_size
+from sharpfmu.master.cosim.ssp import NS, PARAMETER_SET, SSD, step_size, write_ssp
 
 ROOT = Path(__file__).resolve().parents[2]
 STEPS = 5
@@ -79,3 +79,52 @@ def test_libcosim_on_the_ssp_agrees_with_the_master_in_jacobi_mode(built):
         out = system.outputs()
     np.testing.assert_allclose(got["beam"], out["beam"]["R_a"].ravel(), rtol=0, atol=1e-12)
     np.testing.assert_allclose(got["uvlm"], out["uvlm"]["F_a"].ravel(), rtol=1e-10, atol=1e-10 * np.abs(got["uvlm"]).max())
+
+
+_ECOS_RUN = """
+import ctypes, json, os, sys
+tbb = os.path.join(sys.prefix, "lib", "libtbb.so.12")  # pip's tbb (test extra) for ecospy's libecosc.so
+if os.path.exists(tbb):
+    ctypes.CDLL(tbb, mode=ctypes.RTLD_GLOBAL)
+from ecospy import EcosLib, EcosSimulation
+ssp, dt, steps, parameter_set, names = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), sys.argv[4] or None, \\
+    json.loads(sys.argv[5])
+EcosLib.set_log_level("warn")
+sim = EcosSimulation(ssp_path=ssp, step_size=dt)
+assert sim.init(parameter_set=parameter_set), EcosLib.get_last_error()
+if steps:
+    sim.step(steps)
+print(json.dumps({unit: [sim.get_real(f"{unit}::{n}") for n in wanted] for unit, wanted in names.items()}))
+sys.stdout.flush()
+os._exit(0)  # as for libcosim: no exit-time destructors with the FMUs' embedded Python
+"""
+
+
+def ecos_values(ssp, names, steps, parameter_set=None):
+    """{unit: values of names[unit]} after ``steps`` steps of the SSP file in ecos (ecospy), initialised
+    with the parameter set ``parameter_set`` (None: none), run in a subprocess."""
+    run = subprocess.run([sys.executable, "-c", _ECOS_RUN, str(ssp), repr(step_size(ssp)), str(steps),
+                          parameter_set or "", json.dumps(names)], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    return {unit: np.array(v) for unit, v in json.loads(run.stdout.strip().splitlines()[-1]).items()}
+
+
+def test_ecos_applies_the_parameter_set_when_named_and_agrees_with_the_master(built, tmp_path):
+    """The SSP with the uvlm's alpha bound to 0.05 rad (its start: the case's 4 deg): ecos applies
+    it when told PARAMETER_SET and then agrees with the master in Jacobi mode; without the name
+    ecos 0.7.2 applies no set (it has no default) and the FMU keeps its start value."""
+    ssp = write_ssp(tmp_path / "alpha.ssp", {u: built[u] for u in ("beam", "uvlm")}, 0.005,
+                    start={"uvlm": {"alpha": 0.05}})
+    names = {"beam": [f"R_a[{i},{j}]" for i in range(1, 28) for j in (1, 2, 3)],
+             "uvlm": ["alpha"] + [f"F_a[{i},{j}]" for i in range(1, 28) for j in (1, 2, 3)]}
+    got = ecos_values(ssp, names, STEPS, PARAMETER_SET)
+    assert got["uvlm"][0] == 0.05
+    with CoupledSystem({u: built[u] for u in ("beam", "uvlm")}, "jacobi", predictor=False,
+                       start={"uvlm": {"alpha": 0.05}}) as system:
+        for k in range(STEPS):
+            system.step(k * 0.005, 0.005)
+        out = system.outputs()
+    np.testing.assert_allclose(got["beam"], out["beam"]["R_a"].ravel(), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(got["uvlm"][1:], out["uvlm"]["F_a"].ravel(), rtol=1e-10,
+                               atol=1e-10 * np.abs(got["uvlm"][1:]).max())
+    assert ecos_values(ssp, {"uvlm": ["alpha"]}, 0)["uvlm"][0] == 0.06981317007977318  # wing_tail.toml: 4 deg

@@ -5,7 +5,15 @@ with resources/<unit>.fmu as source, a Connector per connected variable and para
 Connection per variable of a port one FMU outputs and another inputs,
 ``sharpfmu.master.cosim.links.port_connections``,
 ParameterBindings with every parameter's value) and the FMUs under resources/. The step
-is in the DefaultExperiment's OSP annotation (libcosim's fixed-step algorithm).
+is in the DefaultExperiment's OSP annotation (libcosim's fixed-step algorithm), the stop time
+its ``stopTime``.
+
+The bindings form one parameter set per component, all named ``PARAMETER_SET``. libcosim
+applies a component's first set by default; ecos (0.7.2) applies a set only when named
+(``EcosSimulation.init(parameter_set=PARAMETER_SET)``, ``ecos simulate --parameterSet
+initialValues``): it has no default set, inline or in an .ssv file alike. fmpy's
+``simulate_ssp`` applies none (only its ``parameter_set`` argument). Without ``start``
+values the bound values are the FMUs' start values, so every importer runs the same system.
 """
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -21,6 +29,7 @@ NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
       "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
 SSD = "SystemStructure.ssd"
+PARAMETER_SET = "initialValues"  # the name of every component's parameter set
 
 
 class _Model:
@@ -77,7 +86,7 @@ def ssd(name, models, dt, start=None, stop_time=None):
             ET.SubElement(c, _q(f"ssc:{_type(m.variables[n])}"))
         values = ET.SubElement(ET.SubElement(ET.SubElement(comp, _q("ssd:ParameterBindings")),
                                              _q("ssd:ParameterBinding")), _q("ssd:ParameterValues"))
-        params = ET.SubElement(ET.SubElement(values, _q("ssv:ParameterSet"), version="1.0", name="initialValues"),
+        params = ET.SubElement(ET.SubElement(values, _q("ssv:ParameterSet"), version="1.0", name=PARAMETER_SET),
                                _q("ssv:Parameters"))
         for n, var in bound.items():
             _value(ET.SubElement(params, _q("ssv:Parameter"), name=n), var, start.get(m.name, {}).get(n))
