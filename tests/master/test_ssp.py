@@ -1,6 +1,7 @@
-"""sharpfmu.master.cosim.ssp: the SSP file of a case run in libcosim and ecos (their own masters)
-agrees with sharpfmu.master.cosim.system in Jacobi mode (no predictor); libcosim and ecos read the
-beam's initial outputs in initialization mode (the FMI base publishes them there)."""
+"""sharpfmu.master.cosim.ssp: the SSP file of a case run in libcosim, ecos (their own masters) and
+fmpy's simulate_ssp agrees with sharpfmu.master.cosim.system in Jacobi mode (no predictor); libcosim
+and ecos read the beam's initial outputs in initialization mode (the FMI base publishes them there),
+fmpy starts the connected inputs from their declared start values (seeded, see below)."""
 import json
 from pathlib import Path
 import subprocess
@@ -13,10 +14,12 @@ import pytest
 
 from sharpfmu.master.build import build_case
 from sharpfmu.master.cosim.system import CoupledSystem
+from sharpfmu.master.cosim.unit import Unit
 from sharpfmu.master.cosim.ssp import NS, PARAMETER_SET, SSD, step_size, write_ssp
 
 ROOT = Path(__file__).resolve().parents[2]
 STEPS = 5
+HALE_STEPS = 3
 
 
 @pytest.fixture(scope="module")
@@ -128,3 +131,77 @@ def test_ecos_applies_the_parameter_set_when_named_and_agrees_with_the_master(bu
     np.testing.assert_allclose(got["uvlm"][1:], out["uvlm"]["F_a"].ravel(), rtol=1e-10,
                                atol=1e-10 * np.abs(got["uvlm"][1:]).max())
     assert ecos_values(ssp, {"uvlm": ["alpha"]}, 0)["uvlm"][0] == 0.06981317007977318  # wing_tail.toml: 4 deg
+
+
+@pytest.fixture(scope="module")
+def hale(tmp_path_factory):
+    """{unit: path} of cases/hale_doublet.toml's beam, uvlm, flightdyn FMUs and its system.ssp."""
+    return build_case(ROOT / "cases" / "hale_doublet.toml", tmp_path_factory.mktemp("hale"))
+
+
+def _ssd(ssp):
+    with zipfile.ZipFile(ssp) as z:
+        return ET.fromstring(z.read(SSD))
+
+
+def test_hale_inputs_start_at_the_initial_outputs_of_their_sources(hale):
+    """The HALE SSP binds every parameter at its FMU start value, and every connected input starts
+    (declared start) at the initial output of its source there: quat the identity, R_a the
+    reference, zero loads, the trim commands (delta_elevator, thrust[k]). A master that starts from
+    the declared start values takes the first step of ours (which passes the initial outputs on)."""
+    root = _ssd(hale["ssp"])
+    units = {u: Unit(hale[u], u) for u in ("flightdyn", "uvlm", "beam")}
+    try:
+        for comp in root.iterfind(".//ssd:Component", NS):
+            variables = units[comp.get("name")].variables
+            for p in comp.iterfind(".//ssv:Parameter", NS):
+                value = p[0].get("value")
+                start = variables[p.get("name")].start
+                assert value == start or float(value) == float(start), (comp.get("name"), p.get("name"))
+        for u in units.values():
+            u.enter_initialization()
+        links = {}
+        for c in root.iterfind(".//ssd:Connection", NS):
+            links.setdefault((c.get("startElement"), c.get("endElement")), []).append(c.get("startConnector"))
+        assert set(links) == {("flightdyn", "uvlm"), ("flightdyn", "beam"), ("uvlm", "beam"), ("beam", "flightdyn"),
+                              ("beam", "uvlm")}
+        for (src, dst), names in links.items():
+            starts = np.array([float(units[dst].variables[n].start) for n in names])
+            np.testing.assert_array_equal(units[src].get(units[src].refs(names)), starts, err_msg=f"{src} -> {dst}")
+    finally:
+        for u in units.values():
+            u.close()
+
+
+def test_fmpy_simulate_ssp_runs_the_hale_from_the_declared_starts_as_the_master(hale, monkeypatch):
+    """fmpy's simulate_ssp starts every connector at 0.0 and sets each connected input to it in the
+    first doStep, reading neither start values nor initial outputs (so the uvlm refuses quat = 0 and
+    the run stops at t = 0). Seeded with the inputs' declared start values (what an FMU uses for an
+    input never set, FMI 2.0), its Jacobi steps equal the master's in Jacobi mode without predictor."""
+    import fmpy.ssp.simulation as fmpy_ssp
+    instantiate = fmpy_ssp.instantiate_fmu
+
+    def seeded(component, *args, **kwargs):
+        instantiate(component, *args, **kwargs)
+        for connector in component.connectors:
+            if connector.kind == "input":
+                var = component.variables[connector.name]
+                connector.value = float(var.start) if var.type == "Real" else int(var.start)
+
+    monkeypatch.setattr(fmpy_ssp, "instantiate_fmu", seeded)
+    dt = step_size(hale["ssp"])
+    result = fmpy_ssp.simulate_ssp(str(hale["ssp"]), stop_time=(HALE_STEPS - 0.5) * dt, step_size=dt)
+    assert len(result) == HALE_STEPS  # a row per step, the outputs at its end
+    with CoupledSystem({u: hale[u] for u in ("beam", "uvlm", "flightdyn")}, "jacobi", predictor=False) as system:
+        for k in range(HALE_STEPS):
+            system.step(k * dt, dt)
+        compared = 0
+        for name, unit in system.units.items():
+            outputs = [n for n in unit.names("output") if f"{name}.{n}" in result.dtype.names]
+            got = np.array([result[f"{name}.{n}"][-1] for n in outputs])
+            assert np.all(np.isfinite(got))
+            np.testing.assert_array_equal(got, unit.get(unit.refs(outputs)), err_msg=name)
+            compared += len(outputs)
+    connections = _ssd(hale["ssp"]).iterfind(".//ssd:Connection", NS)
+    sources = {(c.get("startElement"), c.get("startConnector")) for c in connections}
+    assert compared == len(sources) == 18 * 54 + 16  # connected outputs: R_a ... Psi_dot, frame, F_a, M_a, commands
