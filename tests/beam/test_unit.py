@@ -100,7 +100,7 @@ def _mutate(doc, path, value):
 
 
 @pytest.mark.parametrize("path, value, message", [
-    (("format",), "beam/0", "format: expected 'sharpfmu.beam.BeamParams/1'"),
+    (("format",), "beam/0", "format: expected 'sharpfmu.beam.BeamParams/2'"),
     (("sigma",), KeyError, "sigma: missing"),
     (("sigma",), -1.0, "sigma: must be > 0"),
     (("sigma",), "1", "sigma: expected a number"),

@@ -77,7 +77,7 @@ DELETE = object()
 
 
 @pytest.mark.parametrize("key, value, match", [
-    ("format", "sharpfmu.beam/1", "format: expected 'sharpfmu.flightdyn/1'"),
+    ("format", "sharpfmu.beam/1", "format: expected 'sharpfmu.flightdyn/2'"),
     ("step_size", DELETE, "step_size: missing"),
     ("stepsize", 0.01, "stepsize: unknown key"),
     ("dynamics", "elastic", "dynamics: 'elastic' is not one of flexible, rigid"),

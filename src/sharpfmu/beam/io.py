@@ -11,7 +11,7 @@ from sharpfmu.beam.params import BeamParams
 from sharpfmu.common import document
 from sharpfmu.common.document import Tagged
 
-FORMAT = "sharpfmu.beam.BeamParams/1"
+FORMAT = "sharpfmu.beam.BeamParams/2"
 
 # what the bare tuple / dict annotations of the dataclasses hold
 TYPES = {(BeamModel, "lumped"): tuple[LumpedMass, ...], (BeamModel, "clamped"): tuple[int, ...],

@@ -10,7 +10,7 @@ from pathlib import Path
 from sharpfmu.common import document
 from sharpfmu.flightdyn.params import Channel, FlightParams
 
-FORMAT = "sharpfmu.flightdyn/1"
+FORMAT = "sharpfmu.flightdyn/2"
 
 # what the bare tuple annotations of FlightParams hold
 TYPES = {(FlightParams, "controls"): tuple[Channel, ...], (FlightParams, "propulsion"): tuple[Channel, ...]}
