@@ -114,7 +114,7 @@ def ecos_values(ssp, names, steps, parameter_set=None):
 
 def test_ecos_applies_the_parameter_set_when_named_and_agrees_with_the_master(built, tmp_path):
     """The SSP with the uvlm's alpha bound to 0.05 rad (its start: the case's 4 deg): ecos applies
-    it when told PARAMETER_SET and then agrees with the master in Jacobi mode; without the name
+    it when told PARAMETER_SET and then equals the master in Jacobi mode bit for bit; without the name
     ecos 0.7.2 applies no set (it has no default) and the FMU keeps its start value."""
     ssp = write_ssp(tmp_path / "alpha.ssp", {u: built[u] for u in ("beam", "uvlm")}, 0.005,
                     start={"uvlm": {"alpha": 0.05}})
@@ -127,9 +127,8 @@ def test_ecos_applies_the_parameter_set_when_named_and_agrees_with_the_master(bu
         for k in range(STEPS):
             system.step(k * 0.005, 0.005)
         out = system.outputs()
-    np.testing.assert_allclose(got["beam"], out["beam"]["R_a"].ravel(), rtol=0, atol=1e-12)
-    np.testing.assert_allclose(got["uvlm"][1:], out["uvlm"]["F_a"].ravel(), rtol=1e-10,
-                               atol=1e-10 * np.abs(got["uvlm"][1:]).max())
+    np.testing.assert_array_equal(got["beam"], out["beam"]["R_a"].ravel())  # ecos steps by dt as given
+    np.testing.assert_array_equal(got["uvlm"][1:], out["uvlm"]["F_a"].ravel())
     assert ecos_values(ssp, {"uvlm": ["alpha"]}, 0)["uvlm"][0] == 0.06981317007977318  # wing_tail.toml: 4 deg
 
 
