@@ -4,8 +4,8 @@ Model data (resources/, written by ``sharpfmu.master.build``): ``uvlm.json``, th
 UVLMDocument (``sharpfmu.uvlm.io``). The exchanged variables are declared from
 ``sharpfmu.common.ports``: the beam's outputs R_a, Psi, R_a_dot, Psi_dot, v_a, omega_a, quat,
 p_G as inputs, the nodal loads F_a, M_a (the beam's inputs) as outputs. Start values of the
-inputs are the reference configuration at rest, so the FMU alone is a rigid wing in the free
-stream. The inputs of a doStep describe the structure at its end, t + dt. If the inputs at
+inputs are the reference configuration at rest with the controls at their trim, so the FMU
+alone is a rigid wing in the free stream. The inputs of a doStep describe the structure at its end, t + dt. If the inputs at
 the end of initialization do not make a valid lattice (an importer such as libcosim may
 have copied not yet computed outputs of the beam FMU into them), the lattice is built from
 the inputs of the first doStep instead (logged as a warning).
