@@ -4,8 +4,8 @@ Model data (resources/, written by ``sharpfmu.master.build``): ``uvlm.json``, th
 UVLMDocument (``sharpfmu.uvlm.io``). The exchanged variables are declared from
 ``sharpfmu.common.ports``: the beam's outputs R_a, Psi, R_a_dot, Psi_dot, v_a, omega_a, quat,
 p_G as inputs, the nodal loads F_a, M_a (the beam's inputs) as outputs. Start values of the
-inputs are the reference configuration at rest, so the FMU alone is a rigid wing in the free
-stream. The inputs of a doStep describe the structure at its end, t + dt. If the inputs at
+inputs are the reference configuration at rest with the controls at their trim, so the FMU
+alone is a rigid wing in the free stream. The inputs of a doStep describe the structure at its end, t + dt. If the inputs at
 the end of initialization do not make a valid lattice (an importer such as libcosim may
 have copied not yet computed outputs of the beam FMU into them), the lattice is built from
 the inputs of the first doStep instead (logged as a warning).
@@ -17,13 +17,15 @@ import numpy as np
 from pythonfmu.enums import Fmi2Status
 
 from sharpfmu.common import ports
-from sharpfmu.common.fmi import SharpSlave
+from sharpfmu.common.fmi import Enumeration, SharpSlave
 from sharpfmu.uvlm import UVLM, Gust, UVLMInputs
 from sharpfmu.uvlm import io as uvlm_io
 from sharpfmu.uvlm.paraview import UVLMSeries
 
 DOCUMENT_FILE = "uvlm.json"
 GUST_KINDS = {0: None, 1: "1-cos", 2: "sharp"}  # Integer parameter gust_kind -> Gust.kind
+GUST_KIND = Enumeration("GustKind", "gust profile (sharpfmu.uvlm.gust)", ("none", "1-cos", "sharp"),
+                        ("no gust", "one-minus-cosine over gust_length", "sharp-edged"))
 
 INPUTS = ports.NODAL_STATE + ports.FRAME_MOTION  # the UVLMInputs fields of the same names
 # inputs whose text here says more than the port's
@@ -41,7 +43,7 @@ class UVLMSlave(SharpSlave):
         self.document = doc = uvlm_io.read(self.resource(DOCUMENT_FILE))
         self._vtk = None  # (folder, UVLMSeries): file output, not FMU state
         p, n = doc.params, doc.params.n_nodes
-        type(self).step_size = doc.step_size  # DefaultExperiment: wake panel = chordwise panel
+        type(self).step_size, type(self).stop_time = doc.step_size, doc.stop_time  # DefaultExperiment
         gust = p.gust or Gust(amplitude=0.0)
         self.gust_direction_G = gust.direction_G
         self.parameter("V_inf", p.V_inf, unit="m/s", description="free-stream speed")
@@ -56,7 +58,8 @@ class UVLMSlave(SharpSlave):
                 ("gust_x0", gust.x0, "m", "x_G of the gust front at t = 0")):
             self.parameter(name, value, unit=unit, description=text)
         kind = {v: k for k, v in GUST_KINDS.items()}[p.gust.kind if p.gust else None]
-        self.parameter("gust_kind", kind, type=int, description="gust: 0 none, 1 one-minus-cosine, 2 sharp-edged")
+        self.parameter("gust_kind", kind, type=int, description="gust: 0 none, 1 one-minus-cosine, 2 sharp-edged",
+                       enumeration=GUST_KIND)
         self.parameter("wake_rows", p.wake_rows, type=int, description="wake rows kept per surface (truncation)")
         self.parameter("free_wake", p.free_wake, type=bool,
                        description="convect the wake with the induced velocities (free) or the free stream")
@@ -72,8 +75,8 @@ class UVLMSlave(SharpSlave):
             self.input_port(port, start=p.R0_a if port is ports.R_a else None,
                             description=DESCRIPTIONS.get(port.name), n_nodes=n)
         self.controls = [ports.control(name) for name in doc.controls]
-        for port in self.controls:
-            self.input_port(port)
+        for port, trim in zip(self.controls, doc.delta_trim):
+            self.input_port(port, start=trim)  # the flightdyn's initial command
         for port in OUTPUTS:
             self.output_port(port, n_nodes=n)
         for name, unit, text in (("F_total_G", "N", "resultant aerodynamic force in G"),

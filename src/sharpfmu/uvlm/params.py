@@ -153,13 +153,17 @@ class UVLMDocument:
     step_size    : s  communication step: the FMU's DefaultExperiment stepSize and the wake
                    panel step of its steady start (dt ~ c/(M V_inf))
     controls     : control-surface names, in the order of ``UVLMInputs.delta`` (Surface.control_index)
+    delta_trim   : rad  trim deflection per control (the start values of the FMU's inputs delta_NAME)
     steady_start : start from the steady solution of the initial inputs (else from rest, no wake)
+    stop_time    : s  the end time of the case's run (the FMU's DefaultExperiment stopTime), or None
     """
     name: str
     params: UVLMParams
     step_size: float
     controls: tuple = ()
+    delta_trim: tuple = ()
     steady_start: bool = False
+    stop_time: float | None = None
 
     def validate(self):
         """Raise ValueError naming the first bad field."""
@@ -167,6 +171,8 @@ class UVLMDocument:
             raise ValueError(f"name must be a non-empty string, got {self.name!r}")
         if not (np.isfinite(self.step_size) and self.step_size > 0):
             raise ValueError(f"step_size must be positive and finite, got {self.step_size}")
+        if self.stop_time is not None and not (np.isfinite(self.stop_time) and self.stop_time > 0):
+            raise ValueError(f"stop_time must be positive and finite, got {self.stop_time}")
         self.params.validate()
         for c in self.controls:
             if not (isinstance(c, str) and c.isidentifier()):
@@ -176,6 +182,9 @@ class UVLMDocument:
         if len(self.controls) != self.params.n_controls:
             raise ValueError(f"controls: {len(self.controls)} names for the {self.params.n_controls} "
                              "control indices of the surfaces")
+        if len(self.delta_trim) != len(self.controls) or not np.all(np.isfinite(self.delta_trim)):
+            raise ValueError(f"delta_trim: expected {len(self.controls)} finite deflections (one per control), "
+                             f"got {list(self.delta_trim)}")
 
 
 @dataclass

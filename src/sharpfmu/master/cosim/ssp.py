@@ -5,7 +5,15 @@ with resources/<unit>.fmu as source, a Connector per connected variable and para
 Connection per variable of a port one FMU outputs and another inputs,
 ``sharpfmu.master.cosim.links.port_connections``,
 ParameterBindings with every parameter's value) and the FMUs under resources/. The step
-is in the DefaultExperiment's OSP annotation (libcosim's fixed-step algorithm).
+is in the DefaultExperiment's OSP annotation (libcosim's fixed-step algorithm), the stop time
+its ``stopTime``.
+
+The bindings form one parameter set per component, all named ``PARAMETER_SET``. libcosim
+applies a component's first set by default; ecos (0.7.2) applies a set only when named
+(``EcosSimulation.init(parameter_set=PARAMETER_SET)``, ``ecos simulate --parameterSet
+initialValues``): it has no default set, inline or in an .ssv file alike. fmpy's
+``simulate_ssp`` applies none (only its ``parameter_set`` argument). Without ``start``
+values the bound values are the FMUs' start values, so every importer runs the same system.
 """
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -21,6 +29,7 @@ NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
       "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
 SSD = "SystemStructure.ssd"
+PARAMETER_SET = "initialValues"  # the name of every component's parameter set
 
 
 class _Model:
@@ -39,17 +48,24 @@ def _q(tag):
     return f"{{{NS[prefix]}}}{name}"
 
 
+def _type(var):
+    """The SSP type of an FMI variable: its own, Integer for an Enumeration (the type it is set by;
+    ecos and libcosim read no ssv:Enumeration)."""
+    return "Integer" if var.type == "Enumeration" else var.type
+
+
 def _value(parent, var, value):
     """ssv:Real / ssv:Integer / ssv:Boolean / ssv:String with ``value`` (or the variable's start)."""
     value = var.start if value is None else value
     text = {"Real": lambda v: repr(float(v)), "Integer": lambda v: str(int(v)),
             "Boolean": lambda v: "true" if v in (True, 1, "true", "1") else "false",
-            "String": lambda v: "" if v is None else str(v)}[var.type](value)
-    ET.SubElement(parent, _q(f"ssv:{var.type}"), value=text)
+            "String": lambda v: "" if v is None else str(v)}[_type(var)](value)
+    ET.SubElement(parent, _q(f"ssv:{_type(var)}"), value=text)
 
 
-def ssd(name, models, dt, start=None):
-    """The SystemStructureDescription element of ``models`` [_Model]; ``start`` {unit: {name: value}}."""
+def ssd(name, models, dt, start=None, stop_time=None):
+    """The SystemStructureDescription element of ``models`` [_Model]; ``start`` {unit: {name: value}};
+    ``stop_time`` [s] the DefaultExperiment's (None: none)."""
     for prefix, uri in NS.items():
         ET.register_namespace(prefix, uri)
     start = start or {}
@@ -67,10 +83,10 @@ def ssd(name, models, dt, start=None):
         connectors = ET.SubElement(comp, _q("ssd:Connectors"))
         for n, kind in {**{n: v.causality for n, v in bound.items()}, **connected}.items():
             c = ET.SubElement(connectors, _q("ssd:Connector"), name=n, kind=kind)
-            ET.SubElement(c, _q(f"ssc:{m.variables[n].type}"))
+            ET.SubElement(c, _q(f"ssc:{_type(m.variables[n])}"))
         values = ET.SubElement(ET.SubElement(ET.SubElement(comp, _q("ssd:ParameterBindings")),
                                              _q("ssd:ParameterBinding")), _q("ssd:ParameterValues"))
-        params = ET.SubElement(ET.SubElement(values, _q("ssv:ParameterSet"), version="1.0", name="initialValues"),
+        params = ET.SubElement(ET.SubElement(values, _q("ssv:ParameterSet"), version="1.0", name=PARAMETER_SET),
                                _q("ssv:Parameters"))
         for n, var in bound.items():
             _value(ET.SubElement(params, _q("ssv:Parameter"), name=n), var, start.get(m.name, {}).get(n))
@@ -79,19 +95,21 @@ def ssd(name, models, dt, start=None):
         for n in names:
             ET.SubElement(conns, _q("ssd:Connection"), startElement=src.name, startConnector=n,
                           endElement=dst.name, endConnector=n)
-    experiment = ET.SubElement(root, _q("ssd:DefaultExperiment"), startTime="0.0")
+    stop = {} if stop_time is None else {"stopTime": repr(float(stop_time))}
+    experiment = ET.SubElement(root, _q("ssd:DefaultExperiment"), startTime="0.0", **stop)
     annotation = ET.SubElement(ET.SubElement(experiment, _q("ssd:Annotations")), _q("ssc:Annotation"),
                                type="com.opensimulationplatform")
     ET.SubElement(ET.SubElement(annotation, _q("osp:Algorithm")), _q("osp:FixedStepAlgorithm"), baseStepSize=repr(dt))
     return root
 
 
-def write_ssp(path, fmus, dt, start=None, name=None):
+def write_ssp(path, fmus, dt, start=None, name=None, stop_time=None):
     """``path`` (.ssp): SystemStructure.ssd and resources/<unit>.fmu of ``fmus`` {unit: path}
-    in the stepping order given; ``dt`` [s] the communication step; ``start`` {unit: {name: value}}."""
+    in the stepping order given; ``dt`` [s] the communication step; ``start`` {unit: {name: value}};
+    ``stop_time`` [s] the end of the DefaultExperiment (None: none)."""
     path = Path(path)
     models = [_Model(u, p) for u, p in fmus.items()]
-    tree = ET.ElementTree(ssd(name or path.stem, models, dt, start))
+    tree = ET.ElementTree(ssd(name or path.stem, models, dt, start, stop_time))
     ET.indent(tree)
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr(SSD, ET.tostring(tree.getroot(), xml_declaration=True, encoding="utf-8"))
