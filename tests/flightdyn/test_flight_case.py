@@ -20,7 +20,7 @@ def test_flight_sections_of_a_case(tmp_path):
     assert flight.rigid_body.mass == 30.0 and flight.rigid_body.J_cg_a[0, 2] == -1.0
     prop = flight_params(case, 0.005).propulsion_model()
     np.testing.assert_allclose(prop.position_a[1], case.structure.R0_a[case.node("right_wing.4")] + [-0.5, 0, 0])
-    F_a, M_a = prop.loads_a(1.0)  # right engine stepped to 15 N: forward force, yaw moment
+    F_a, M_a = prop.loads_a(prop.thrust_at(1.0))  # right engine stepped to 15 N: forward force, yaw moment
     np.testing.assert_allclose(F_a, [-27.0, 0.0, 0.0])
     y = prop.position_a[:, 1]
     assert M_a[2] == pytest.approx(-(y[0] * -12.0 + y[1] * -15.0)) and M_a[2] > 0  # M_z = x F_y - y F_x

@@ -1,5 +1,7 @@
 """FlightDynamics.step in both modes: the numbers of the former follow/integrate interface (recorded
 as hex floats), the RigidBody stepped by hand, bit-exact save/restore, bad params and inputs named."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -79,7 +81,7 @@ def test_rigid_step_is_the_rigid_body_stepped_by_hand():
     prop = p.propulsion_model()
     lib = FlightDynamics(p)
     for k, out in enumerate(run_rigid(lib, 0, N)):
-        F_T, M_T = prop.loads_a(k * DT + 0.5 * DT)
+        F_T, M_T = prop.loads_a(prop.thrust_at(k * DT + 0.5 * DT))
         state = body.step(DT, F_IN + F_T, M_IN + M_T)
         for name in ("v_a", "omega_a", "quat", "p_G"):
             assert getattr(out.frame, name).tobytes() == getattr(state, name).tobytes(), (k, name)
@@ -118,6 +120,10 @@ def test_step_refuses_bad_dt_and_inputs():
         lib.step(0.0, DT, FlightInputs(F_total_a=[1.0, np.nan, 0.0]))
     with pytest.raises(ValueError, match=r"quat: expected shape \(4,\)"):
         FlightDynamics(library_params("flexible"), FlightInputs(quat=[1.0, 0.0, 0.0]))
+    with pytest.raises(ValueError, match=r"delta_input: expected shape \(1,\)"):
+        lib.step(0.0, DT, FlightInputs(delta_input=[0.1, 0.2]))
+    with pytest.raises(ValueError, match="thrust_input: contains NaN"):
+        lib.step(0.0, DT, FlightInputs(thrust_input=[1.0, np.nan]))
     assert lib.state.frame.t == 0.0  # a refused step leaves the state
 
 
@@ -153,3 +159,49 @@ def test_bad_params_name_the_field(overrides, match):
 def test_bad_channels_name_the_field(make, match):
     with pytest.raises(ValueError, match=match):
         make()
+
+
+def doublet_closed_form(A, t0, T, t):
+    """The (1-cos) doublet of Fig. 11a written out: +A (1 - cos 2 pi tau)/2 on the first period, minus it on the second."""
+    tau = (t - t0) / T
+    bump = A * (1 - np.cos(2 * np.pi * tau)) / 2
+    return bump if 0 <= tau < 1 else -bump if 1 <= tau < 2 else 0.0
+
+
+@pytest.mark.parametrize("dynamics", ["rigid", "flexible"])
+def test_command_is_trim_plus_schedule_plus_input(dynamics):
+    """delta = trim + doublet(t) + delta_input, thrust = trim + step(t) + thrust_input at every output
+    time, the input of a step held to its end; the initial outputs carry the inputs of inputs0."""
+    p = library_params(dynamics)
+    elevator, (left, right) = p.controls[0], p.propulsion
+    d_in, T_in = np.array([0.03]), np.array([-2.0, 5.0])
+    lib = FlightDynamics(p, FlightInputs(delta_input=d_in, thrust_input=T_in))
+    out = lib.outputs()
+    assert out.delta[0] == pytest.approx(elevator.trim + d_in[0], abs=1e-16)
+    np.testing.assert_allclose(out.thrust, [left.trim + T_in[0], right.trim + T_in[1]], rtol=1e-15)
+    s = elevator.schedule
+    for k in range(N):
+        d_in, T_in = np.array([0.01 * np.sin(k)]), np.array([0.5 * k, -0.25 * k])
+        t = (k + 1) * DT
+        out = lib.step(k * DT, DT, FlightInputs(F_total_a=F_IN, M_total_a=M_IN, delta_input=d_in, thrust_input=T_in))
+        expected = elevator.trim + doublet_closed_form(s.amplitude, s.start, s.duration, t) + d_in[0]
+        assert out.delta[0] == pytest.approx(expected, abs=1e-15), k
+        step = 3.0 if t >= 0.02 else 0.0
+        np.testing.assert_allclose(out.thrust, [12.0 + T_in[0], 12.0 + step + T_in[1]], rtol=1e-15, atol=1e-15)
+        np.testing.assert_array_equal(lib.outputs().delta, out.delta)
+
+
+def test_thrust_input_acts_as_a_trim_change_on_the_rigid_body():
+    """A held thrust_input dT moves the rigid body as the same vehicle with trim thrust + dT does
+    (the engines' force and moment about a, Eq. 27, with thrust at mid-step)."""
+    dT = np.array([4.0, -1.5])
+    p = library_params("rigid")
+    shifted = library_params("rigid", propulsion=tuple(replace(c, trim=c.trim + d) for c, d in zip(p.propulsion, dT)))
+    with_input, by_trim = FlightDynamics(p), FlightDynamics(shifted)
+    for k in range(N):
+        a = with_input.step(k * DT, DT, FlightInputs(F_total_a=F_IN, M_total_a=M_IN, thrust_input=dT))
+        b = by_trim.step(k * DT, DT, FlightInputs(F_total_a=F_IN, M_total_a=M_IN))
+    for name in ("v_a", "omega_a", "quat", "p_G"):
+        np.testing.assert_allclose(getattr(a.frame, name), getattr(b.frame, name), rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(a.thrust, b.thrust, rtol=1e-15)
+    assert abs(a.frame.v_a[0] - FlightDynamics(p).step(0.0, DT, FlightInputs(F_total_a=F_IN)).frame.v_a[0]) > 1e-3

@@ -109,6 +109,33 @@ def test_flexible_mode_maps_the_beam_frame(built):
     assert got[OUT.index("altitude")] == 20012.0 and got[OUT.index("euler[1]")] == pytest.approx(0.1)
 
 
+def test_command_inputs_add_to_trim_and_schedule(built):
+    """delta_input[1], thrust_input[k] set before each doStep: the commands after it are trim +
+    schedule (the case's doublet and step, written out) + input, and the rigid body moves as
+    FlightDynamics stepped with the same inputs."""
+    path, fmu = built["rigid"]
+    u = Instance(fmu)
+    loads(u)
+    lib = FlightDynamics(flight_params(load_case(path), DT))
+    for k in range(N):
+        d_in, T_in = 0.01 * np.sin(k + 1), np.array([0.5 * k, -0.25 * k])
+        u.set("delta_input[1]", d_in)
+        u.set("thrust_input[1]", T_in[0])
+        u.set("thrust_input[2]", T_in[1])
+        u.step(DT)
+        out = lib.step(k * DT, DT, FlightInputs(F_total_a=F_IN, M_total_a=M_IN, delta_input=[d_in], thrust_input=T_in))
+        t, tau = u.t, (u.t - 0.01) / 0.02  # doublet A = 5 deg from t0 = 0.01 s, T = 0.02 s; step of 3 N at 0.02 s
+        bump = np.radians(5) * (1 - np.cos(2 * np.pi * tau)) / 2
+        doublet = bump if 0 <= tau < 1 else -bump if 1 <= tau < 2 else 0.0
+        expected = [0.02 + doublet + d_in, 12.0 + T_in[0], 12.0 + (3.0 if t >= 0.02 - 1e-12 else 0.0) + T_in[1]]
+        np.testing.assert_allclose(u.real("delta_elevator", "thrust[1]", "thrust[2]"), expected, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(u.real(*FRAME), np.r_[out.frame.v_a, out.frame.omega_a, out.frame.quat,
+                                                        out.frame.p_G], rtol=0, atol=1e-13)
+    causality = {v.name: v.causality for v in u.md.modelVariables}
+    assert causality["delta_input[1]"] == causality["thrust_input[2]"] == "input"
+    u.close()
+
+
 def test_libcosim_equals_fmpy(built):
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimManipulator import CosimManipulator

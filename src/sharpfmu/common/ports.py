@@ -101,12 +101,19 @@ F_total_a = Port("F_total_a", (3,), "N", "resultant aerodynamic force on the veh
 M_total_a = Port("M_total_a", (3,), "N.m", "resultant aerodynamic moment about the origin of a, in a", "a")
 RESULTANT_LOADS = (F_total_a, M_total_a)
 
-# ---- propulsion and atmosphere (flightdyn -> beam, uvlm) -------------------------------------
+# ---- propulsion and atmosphere (flightdyn -> beam: thrust; flightdyn -> uvlm: rho) -----------
 thrust = Port("thrust", (ENGINES,), "N", "thrust per engine, a follower force along the engine axis")
 rho = Port("rho", (), "kg/m3", "air density at the altitude of the origin of a")
 
 # every exchanged port but the per-surface controls (``control(name)``)
 EXCHANGED = FRAME_MOTION + NODAL_STATE + NODAL_LOADS + RESULTANT_LOADS + (thrust, rho)
+
+# ---- inputs from outside sharpfmu (a controller: connected explicitly) -----------------------
+# No unit of ours outputs them; at their start 0 the case's commands and free stream are unchanged.
+delta_input = Port("delta_input", (CONTROLS,), "rad", "deflection per control surface added to its trim + "
+                   "schedule command (a controller's), positive trailing edge down")
+thrust_input = Port("thrust_input", (ENGINES,), "N", "thrust per engine added to its trim + schedule command")
+EXTERNAL = (delta_input, thrust_input)
 
 # ---- start parameters the master sets (a trimmed start, Sec. V.D) ----------------------------
 R_a_0 = Port("R_a_0", (NODES, 3), "m", "initial nodal position in a (free flight)", "a")

@@ -13,6 +13,8 @@ the FMU's parameters; the library is built from the document with the parameters
 
 Both modes output one ``delta_<control>`` per control surface (the UVLM FMU's inputs),
 ``thrust[k]`` per engine (the beam FMU's input), density at altitude and inertial outputs.
+Each command is trim + schedule + input: the inputs ``delta_input[k]`` per control surface and
+``thrust_input[k]`` per engine (start 0) are where a controller FMU connects.
 """
 from dataclasses import replace
 
@@ -46,6 +48,7 @@ class FlightDynamicsSlave(SharpSlave):
                        description="constant air density, used when isa is false")
         self.channel_parameters("delta", p.controls, "rad", "control deflection")
         self.channel_parameters("thrust", p.propulsion, "N", "engine thrust")
+        self.command_inputs()
         if p.rigid:
             self.rigid_parameters()
             for port in ports.RESULTANT_LOADS:
@@ -85,6 +88,14 @@ class FlightDynamicsSlave(SharpSlave):
                        description=f"{text} schedule start t0")
         self.parameter(f"{prefix}_T", [c.schedule.duration for c in channels], shape=k, unit="s",
                        description=f"{text} schedule duration T (ramp: rise time; doublet: each half)")
+
+    def command_inputs(self):
+        """delta_input (k,) per control surface and thrust_input (k,) per engine, added to the
+        trim + schedule commands (none declared without channels)."""
+        for port, channels in ((ports.delta_input, self.params.controls), (ports.thrust_input, self.params.propulsion)):
+            if channels:
+                names = ", ".join(f"{k + 1}: {c.name}" for k, c in enumerate(channels))
+                self.input_port(port, description=f"{port.description} ({names})", **self.sizes)
 
     def rigid_parameters(self):
         p = self.params
@@ -132,12 +143,15 @@ class FlightDynamicsSlave(SharpSlave):
         return replace(p, **values)
 
     def inputs(self):
-        """FlightInputs of the mode's inputs (rigid: the resultant loads; flexible: the frame motion)."""
-        names = ports.RESULTANT_LOADS if self.params.rigid else ports.FRAME_MOTION
+        """FlightInputs of the mode's inputs (rigid: the resultant loads; flexible: the frame motion)
+        and of the command inputs declared."""
+        p = self.params
+        names = (ports.RESULTANT_LOADS if p.rigid else ports.FRAME_MOTION) \
+            + ((ports.delta_input,) if p.controls else ()) + ((ports.thrust_input,) if p.propulsion else ())
         return FlightInputs(**{port.name: getattr(self.io, port.name).copy() for port in names})
 
     def initialize(self):
-        library = FlightDynamics(self.settings(), None if self.params.rigid else self.inputs())
+        library = FlightDynamics(self.settings(), self.inputs())
         self.write(library.outputs())
         return library
 

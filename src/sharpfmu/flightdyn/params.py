@@ -158,12 +158,15 @@ class FlightParams:
 
 @dataclass
 class FlightInputs:
-    """Inputs of one step from t to t + dt (each mode reads its own).
+    """Inputs of one step from t to t + dt (each mode reads its own frame or load inputs).
 
-    flexible: v_a [m/s], omega_a [rad/s] (3,) in a, quat (4,) a -> G scalar first, p_G (3,) [m]:
-              the motion of frame a at t + dt (the beam's)
-    rigid   : F_total_a [N], M_total_a [N.m] (3,): aerodynamic resultants in a about the origin
-              of a, held over the step
+    flexible    : v_a [m/s], omega_a [rad/s] (3,) in a, quat (4,) a -> G scalar first, p_G (3,) [m]:
+                  the motion of frame a at t + dt (the beam's)
+    rigid       : F_total_a [N], M_total_a [N.m] (3,): aerodynamic resultants in a about the origin
+                  of a, held over the step
+    both        : delta_input (n_controls,) [rad], thrust_input (n_engines,) [N]: added to the
+                  trim + schedule command of each channel (a controller's), held over the step;
+                  None: zero
     """
     v_a: np.ndarray = field(default_factory=lambda: np.zeros(3))
     omega_a: np.ndarray = field(default_factory=lambda: np.zeros(3))
@@ -171,18 +174,23 @@ class FlightInputs:
     p_G: np.ndarray = field(default_factory=lambda: np.zeros(3))
     F_total_a: np.ndarray = field(default_factory=lambda: np.zeros(3))
     M_total_a: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    delta_input: np.ndarray | None = None
+    thrust_input: np.ndarray | None = None
 
-    def validated(self) -> "FlightInputs":
-        """Copy with finite float arrays of the right shapes, or ValueError naming the bad input."""
-        shapes = dict(v_a=(3,), omega_a=(3,), quat=(4,), p_G=(3,), F_total_a=(3,), M_total_a=(3,))
-        return FlightInputs(**{k: np.array(_array(k, getattr(self, k), s)) for k, s in shapes.items()})
+    def validated(self, params: "FlightParams") -> "FlightInputs":
+        """Copy with finite float arrays of the right shapes for the vehicle ``params`` (None
+        command inputs as zeros), or ValueError naming the bad input."""
+        shapes = dict(v_a=(3,), omega_a=(3,), quat=(4,), p_G=(3,), F_total_a=(3,), M_total_a=(3,),
+                      delta_input=(len(params.controls),), thrust_input=(len(params.propulsion),))
+        values = {k: np.zeros(s) if getattr(self, k) is None else getattr(self, k) for k, s in shapes.items()}
+        return FlightInputs(**{k: np.array(_array(k, values[k], s)) for k, s in shapes.items()})
 
 
 @dataclass(frozen=True)
 class FlightOutputs:
-    """Outputs at the end of a step: frame motion (RigidState at that time), delta [rad] per
-    control, thrust [N] per engine, altitude [m], rho [kg/m3], Inertial, midpoint_iterations
-    (rigid mode: iterations of the step; 0 otherwise)."""
+    """Outputs at the end of a step: frame motion (RigidState at that time), the commands delta
+    [rad] per control and thrust [N] per engine (trim + schedule + input), altitude [m], rho
+    [kg/m3], Inertial, midpoint_iterations (rigid mode: iterations of the step; 0 otherwise)."""
     frame: RigidState
     delta: np.ndarray
     thrust: np.ndarray

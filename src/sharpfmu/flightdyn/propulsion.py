@@ -32,10 +32,11 @@ class Propulsion:
         object.__setattr__(self, "direction_a", self.direction_a / norm[:, None])
 
     def thrust_at(self, t: float) -> np.ndarray:
-        """Thrust per engine (k,) [N] at time t."""
+        """Scheduled thrust per engine (k,) [N] at time t (trim + schedule)."""
         return self.thrust.values(t)
 
-    def loads_a(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Resultant engine force [N] and moment about the origin of a [N.m], in a, at time t."""
-        F_k = self.thrust_at(t)[:, None] * self.direction_a
+    def loads_a(self, thrust: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Resultant force [N] and moment about the origin of a [N.m], in a, of the engines
+        pushing with ``thrust`` (k,) [N]."""
+        F_k = np.asarray(thrust, dtype=float)[:, None] * self.direction_a
         return F_k.sum(axis=0), np.cross(self.position_a, F_k).sum(axis=0)

@@ -1,7 +1,7 @@
 """The vehicle around the structure: commands, propulsion, atmosphere and, in the rigid mode, the 6-DOF.
 
-``FlightDynamics(params, inputs0)`` holds the motion of frame a (a RigidState) in its
-``state``; ``step(t, dt, inputs) -> FlightOutputs`` advances it to t + dt:
+``FlightDynamics(params, inputs0)`` holds the motion of frame a (a RigidState) and the command
+inputs in its ``state``; ``step(t, dt, inputs) -> FlightOutputs`` advances it to t + dt:
 
 * flexible (``params.dynamics`` "flexible"): frame a moves as given, the beam's v_a,
   omega_a, quat, p_G at t + dt (``inputs``; the start: ``inputs0``);
@@ -9,8 +9,11 @@
   ``params`` under the held aerodynamic resultants F_total_a, M_total_a plus the engines'
   thrust at t + dt/2 and gravity.
 
-``outputs()`` gives everything at the current time: commands, thrust, density at altitude
-and the inertial quantities. ``save()``/``restore(saved)`` copy the state whole.
+The command of every channel (control deflection, engine thrust) is trim + schedule(t) +
+input: the ``delta_input`` / ``thrust_input`` of the step (of ``inputs0`` at the start), held
+over it (a controller's zero-order hold). ``outputs()`` gives everything at the current time:
+commands, thrust, density at altitude and the inertial quantities. ``save()``/``restore(saved)``
+copy the state whole.
 """
 import copy
 from dataclasses import dataclass, replace
@@ -24,9 +27,12 @@ from sharpfmu.flightdyn.rigid_body import RigidBody, RigidState
 
 @dataclass
 class FlightState:
-    """Everything that evolves: the motion of frame a at its time ``frame.t`` and the
+    """Everything that evolves: the motion of frame a at its time ``frame.t``, the command
+    inputs held since the last step (``delta_input`` [rad], ``thrust_input`` [N]) and the
     midpoint iterations of the last rigid step (0 before the first and in the flexible mode)."""
     frame: RigidState
+    delta_input: np.ndarray
+    thrust_input: np.ndarray
     midpoint_iterations: int = 0
 
 
@@ -34,49 +40,50 @@ class FlightDynamics:
     """Flight-dynamics library object of one vehicle (``params``: FlightParams)."""
 
     def __init__(self, params: FlightParams, inputs0: FlightInputs | None = None, t0: float = 0.0):
-        """Start at time t0: flexible, at the frame motion of ``inputs0`` (default at rest);
-        rigid, at the initial state of ``params`` (``inputs0`` unused)."""
+        """Start at time t0 with the command inputs of ``inputs0`` (default none: zero): flexible,
+        at the frame motion of ``inputs0`` (default at rest); rigid, at the initial state of ``params``."""
         self.params = params
         self.controls = commands(params.controls)
         self.propulsion = params.propulsion_model()
         self.atmosphere = params.atmosphere()
+        u = (inputs0 or FlightInputs()).validated(params)
         if params.rigid:
             p = params
             frame = RigidState(p.v_a_0.copy(), p.omega_a_0.copy(), euler_321_to_quat(p.attitude_0), p.p_G_0.copy(),
                                float(t0))
             self.body = RigidBody(p.rigid_body, frame, p.g_G if p.gravity else np.zeros(3))
         else:
-            frame, self.body = self._frame(inputs0 or FlightInputs(), t0), None
-        self.state = FlightState(frame)
+            frame, self.body = self._frame(u, t0), None
+        self.state = FlightState(frame, u.delta_input, u.thrust_input)
 
     @staticmethod
-    def _frame(inputs: FlightInputs, t: float) -> RigidState:
-        """The frame motion of flexible-mode inputs, at time t."""
-        u = inputs.validated()
+    def _frame(u: FlightInputs, t: float) -> RigidState:
+        """The frame motion of validated flexible-mode inputs ``u``, at time t."""
         return RigidState(u.v_a, u.omega_a, u.quat, u.p_G, float(t))
 
     def step(self, t: float, dt: float, inputs: FlightInputs) -> FlightOutputs:
         """Advance from t to t + dt (flexible: to the frame of ``inputs``; rigid: under its loads)."""
         if not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be positive and finite, got {dt}")
+        u = inputs.validated(self.params)
         if self.body is None:
-            self.state = FlightState(self._frame(inputs, t + dt))
+            self.state = FlightState(self._frame(u, t + dt), u.delta_input, u.thrust_input)
             return self.outputs()
-        u = inputs.validated()
-        F_T, M_T = self.propulsion.loads_a(t + 0.5 * dt)
+        F_T, M_T = self.propulsion.loads_a(self.propulsion.thrust_at(t + 0.5 * dt) + u.thrust_input)
         self.body.state = replace(self.state.frame, t=t)
         frame = self.body.step(dt, u.F_total_a + F_T, u.M_total_a + M_T)
-        self.state = FlightState(frame, self.body.last_iterations)
+        self.state = FlightState(frame, u.delta_input, u.thrust_input, self.body.last_iterations)
         return self.outputs()
 
     def outputs(self) -> FlightOutputs:
         """Outputs at the current time (the initial ones before the first step)."""
-        f = self.state.frame
+        f, s = self.state.frame, self.state
         altitude = self.atmosphere.altitude_0 + float(f.p_G[2])
-        return FlightOutputs(frame=f, delta=self.controls.values(f.t), thrust=self.propulsion.thrust_at(f.t),
+        return FlightOutputs(frame=f, delta=self.controls.values(f.t) + s.delta_input,
+                             thrust=self.propulsion.thrust_at(f.t) + s.thrust_input,
                              altitude=altitude, rho=self.atmosphere.density(altitude),
                              inertial=inertial(f.v_a, f.omega_a, f.quat),
-                             midpoint_iterations=self.state.midpoint_iterations)
+                             midpoint_iterations=s.midpoint_iterations)
 
     def save(self) -> FlightState:
         """A deep copy of the state (for ``restore``)."""

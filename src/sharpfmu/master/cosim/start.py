@@ -5,7 +5,7 @@ import numpy as np
 from sharpfmu.common import ports
 from sharpfmu.master.analyses.trim import pitch_quat
 
-_PORTS = {p.name: p for p in ports.START + ports.EXCHANGED}  # the array start values by port name
+_PORTS = {p.name: p for p in ports.START + ports.EXCHANGED + ports.EXTERNAL}  # array start values by port name
 
 
 def trim_start(result) -> dict:
