@@ -146,6 +146,31 @@ def test_steady_start_gives_the_steady_solution_then_holds_it(built):
     assert abs(after[-5] - initial[-5]) < 0.02 * initial[-5]
 
 
+def test_density_input_scales_the_loads_step_by_step(built):
+    """rho is an input (start: the document's density): at the same kinematics the loads of
+    every step are rho_k / rho_0 times those at rho_0 (Eqs. 7-8 linear in rho, 1e-13) and the
+    circulation, solved without rho (Eq. 2), and the coefficients are unchanged."""
+    md = {v.name: v for v in read_model_description(built["uvlm"]).modelVariables}
+    rho_0 = load_case(CASE).uvlm_params().rho
+    assert md["rho"].causality == "input" and float(md["rho"].start) == rho_0 and "rho" not in \
+        [v.name for v in md.values() if v.causality == "parameter"]
+    loads = names("F_a", (N_NODES, 3)) + names("M_a", (N_NODES, 3)) + names("F_total_G", (3,))
+    rest = ["CL[1]", "CL[2]", "CDi[1]", "Gamma_w_total", "Gamma_b_max"]
+    ref, varied = Instance(built["uvlm"], start=START), Instance(built["uvlm"], start=START)
+    for k in range(N):
+        rho = rho_0 * (1.0 + 0.5 * k)
+        varied.set("rho", rho)
+        ref.step(DT)
+        varied.step(DT)
+        a, b = np.array(ref.real(*loads, *rest)), np.array(varied.real(*loads, *rest))
+        n = len(loads)
+        np.testing.assert_allclose(b[:n], rho / rho_0 * a[:n], rtol=1e-13, atol=1e-13 * np.abs(b[:n]).max())
+        np.testing.assert_allclose(b[n:], a[n:], rtol=1e-13)
+    ref.close()
+    varied.close()
+    assert_step_refused(built["uvlm"], DT, ("rho", -0.1), "rho: must be > 0")
+
+
 def test_rollback_and_serialize_are_bit_exact(built):
     """Across deforming steps (A_b LU rebuilt) and rigid ones (cached LU reused)."""
     u = Instance(built["uvlm"], start=START)

@@ -76,3 +76,27 @@ def test_parabolic_camber_zero_lift_angle():
     params = UVLMParams(surfaces=(cambered,), R0_a=flat.R0_a, V_inf=10.0, alpha=0.0, wake_rows=20)
     CL_alpha = steady(flat).CL[0] / ALPHA
     assert steady(params).CL[0] == pytest.approx(CL_alpha * 2 * h, rel=0.03)
+
+
+def test_lift_follows_the_density_input():
+    """The circulation (Eq. 2) does not depend on the density, the loads (Eqs. 7-8) are linear in
+    it: at the density input rho the quasi-2-D wing's lift is rho/rho_ref times that at rho_ref
+    (1e-13), the circulations are the same bit for bit, and the lift per span is thin-aerofoil
+    theory's 1/2 rho V^2 c 2 pi alpha at either density (2 %, as test_two_dimensional_limit)."""
+    from sharpfmu.uvlm import UVLM, UVLMInputs
+    params = rectangular_wing(1000, 8, 8, wake_rows=20)
+    e_L = np.array([-np.sin(ALPHA), 0.0, np.cos(ALPHA)])
+    out = {}
+    for rho in (params.rho, 0.0899):
+        inputs = UVLMInputs.at_rest(params, rho=rho)
+        out[rho] = UVLM(params, inputs).solve_steady(inputs, 0.1)
+        lift = out[rho].F_total_G @ e_L
+        assert lift / 1000.0 == pytest.approx(0.5 * rho * params.V_inf ** 2 * 2 * np.pi * ALPHA, rel=0.02)
+    ref, low = out[params.rho], out[0.0899]
+    assert low.Gamma_b.tobytes() == ref.Gamma_b.tobytes()
+    for name in ("F_a", "M_a", "F_total_G", "F_panel_G"):
+        np.testing.assert_allclose(getattr(low, name), 0.0899 / params.rho * getattr(ref, name), rtol=1e-13,
+                                   atol=1e-13 * np.abs(getattr(low, name)).max())
+    np.testing.assert_allclose(low.CL, ref.CL, rtol=1e-13)
+    with pytest.raises(ValueError, match="rho: must be > 0"):
+        UVLM(params, UVLMInputs.at_rest(params, rho=0.0))

@@ -3,9 +3,11 @@
 Model data (resources/, written by ``sharpfmu.master.build``): ``uvlm.json``, the unit's
 UVLMDocument (``sharpfmu.uvlm.io``). The exchanged variables are declared from
 ``sharpfmu.common.ports``: the beam's outputs R_a, Psi, R_a_dot, Psi_dot, v_a, omega_a, quat,
-p_G as inputs, the nodal loads F_a, M_a (the beam's inputs) as outputs. Start values of the
-inputs are the reference configuration at rest, so the FMU alone is a rigid wing in the free
-stream. The inputs of a doStep describe the structure at its end, t + dt. If the inputs at
+p_G as inputs, the nodal loads F_a, M_a (the beam's inputs) as outputs; the density ``rho`` is
+an input too (flightdyn's output at the altitude of a; start: the document's density), so the
+loads follow the altitude step by step. Start values of the inputs are the reference
+configuration at rest, so the FMU alone is a rigid wing in the free stream. The inputs of a
+doStep describe the structure at its end, t + dt. If the inputs at
 the end of initialization do not make a valid lattice (an importer such as libcosim may
 have copied not yet computed outputs of the beam FMU into them), the lattice is built from
 the inputs of the first doStep instead (logged as a warning).
@@ -25,7 +27,7 @@ from sharpfmu.uvlm.paraview import UVLMSeries
 DOCUMENT_FILE = "uvlm.json"
 GUST_KINDS = {0: None, 1: "1-cos", 2: "sharp"}  # Integer parameter gust_kind -> Gust.kind
 
-INPUTS = ports.NODAL_STATE + ports.FRAME_MOTION  # the UVLMInputs fields of the same names
+INPUTS = ports.NODAL_STATE + ports.FRAME_MOTION  # the array UVLMInputs fields of the same names
 # inputs whose text here says more than the port's
 DESCRIPTIONS = {"R_a": "beam nodal position in a (beam FMU output R_a)",
                 "Psi": "beam nodal CRV, rotation of the node triad from its reference (beam FMU output Psi)"}
@@ -45,7 +47,6 @@ class UVLMSlave(SharpSlave):
         gust = p.gust or Gust(amplitude=0.0)
         self.gust_direction_G = gust.direction_G
         self.parameter("V_inf", p.V_inf, unit="m/s", description="free-stream speed")
-        self.parameter("rho", p.rho, unit="kg/m3", description="air density")
         self.parameter_port(ports.alpha, p.alpha)
         for name, value, unit, text in (
                 ("beta", p.beta, "rad", "sideslip angle of the free stream in G"),
@@ -71,6 +72,8 @@ class UVLMSlave(SharpSlave):
         for port in INPUTS:
             self.input_port(port, start=p.R0_a if port is ports.R_a else None,
                             description=DESCRIPTIONS.get(port.name), n_nodes=n)
+        self.input_port(ports.rho, start=p.rho,
+                        description=f"{ports.rho.description} (flightdyn FMU output rho; start: the model's {p.rho})")
         self.controls = [ports.control(name) for name in doc.controls]
         for port in self.controls:
             self.input_port(port)
@@ -138,7 +141,7 @@ class UVLMSlave(SharpSlave):
         gust = None if kind is None else Gust(kind=kind, length=float(io.gust_length),
                                               amplitude=float(io.gust_amplitude), x0=float(io.gust_x0),
                                               direction_G=self.gust_direction_G)
-        return replace(self.document.params, V_inf=float(io.V_inf), rho=float(io.rho), alpha=float(io.alpha),
+        return replace(self.document.params, V_inf=float(io.V_inf), alpha=float(io.alpha),
                        beta=float(io.beta), wake_rows=int(io.wake_rows), free_wake=bool(io.free_wake),
                        core_radius=float(io.core_radius), epsilon=float(io.epsilon), gust=gust)
 
@@ -146,7 +149,7 @@ class UVLMSlave(SharpSlave):
         """UVLMInputs (copies) from the input variables."""
         values = {port.name: getattr(self.io, port.name).copy() for port in INPUTS}
         delta = np.array([float(getattr(self.io, port.name)) for port in self.controls])
-        return UVLMInputs(**values, delta=delta)
+        return UVLMInputs(**values, delta=delta, rho=float(self.io.rho))
 
     def write(self, out):
         """Outputs from UVLMOutputs."""

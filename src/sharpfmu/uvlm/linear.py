@@ -40,7 +40,6 @@ from sharpfmu.uvlm import kernels
 from sharpfmu.uvlm.lattice import collocation_points, panel_normals_and_areas, surface_geometry
 from sharpfmu.uvlm.loads import panel_forces, panel_frames
 from sharpfmu.uvlm.mapping import panel_loads_to_nodes
-from sharpfmu.uvlm.params import UVLMInputs
 from sharpfmu.uvlm.solver import _BLAS, UVLM, _circulation_rate
 
 _H = 1e-30  # complex step
@@ -268,6 +267,9 @@ class LinearUVLM:
         self.params = replace(params, free_wake=False)
         self.dt = float(dt)
         inputs_ref = inputs_ref.validated(self.params)
+        if inputs_ref.rho != params.rho:
+            raise ValueError(f"inputs_ref.rho = {inputs_ref.rho} differs from params.rho = {params.rho}: the linear "
+                             "model's loads are at params.rho (give the reference inputs that density)")
         self.inputs_ref = inputs_ref
         self._build_reference(inputs_ref)
         self._build_dynamics()
@@ -455,6 +457,7 @@ class LinearUVLM:
         r, q = V_inf / self.params.V_inf, rho / self.params.rho
         out = copy.copy(self)
         out.params = replace(self.params, V_inf=float(V_inf), rho=rho)
+        out.inputs_ref = replace(self.inputs_ref, rho=rho)
         out.dt = self.dt / r
         out.rate = tuple(r * c for c in self.rate)
         for name in ("Gamma_b_ref", "Gamma_w_ref", "V_kin_ref", "u_w_ref", "q_star_ref"):
@@ -482,4 +485,4 @@ class LinearUVLM:
 
     def reference_inputs(self):
         """Copy of the reference UVLMInputs."""
-        return UVLMInputs(**{k: np.copy(v) for k, v in vars(self.inputs_ref).items()})
+        return copy.deepcopy(self.inputs_ref)

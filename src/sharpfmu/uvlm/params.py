@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sharpfmu.common.validation import finite_array
+from sharpfmu.common.validation import finite_array, finite_number
 
 
 @dataclass(frozen=True)
@@ -61,7 +61,8 @@ class UVLMParams:
     """Model data and settings.
 
     R0_a        : (n_nodes, 3) m  reference beam node positions (default inputs)
-    rho         : kg/m^3
+    rho         : kg/m^3  reference density: the linear model's (uvlm.linear) and the start of
+                  UVLMInputs.rho (``at_rest``, the FMU's input); the loads use UVLMInputs.rho
     V_inf, alpha, beta : free stream in G, u_inf_G = V_inf (cos a cos b, -sin b, sin a cos b)
     wake_rows   : rows kept per surface (truncation, preallocated)
     free_wake   : convect wake corners with induced velocities (Eq. 5) or free stream
@@ -188,6 +189,7 @@ class UVLMInputs:
     quat           : (4,) a-frame orientation in G (scalar first, C^{Ga} of Eq. 29)
     p_G            : (3,) m  a-frame origin in G
     delta          : (n_controls,) rad  control-surface deflections
+    rho            : kg/m^3  air density (the loads, Eqs. 7-8, scale with it; the circulation does not)
     """
     R_a: np.ndarray
     Psi: np.ndarray
@@ -198,14 +200,17 @@ class UVLMInputs:
     quat: np.ndarray
     p_G: np.ndarray
     delta: np.ndarray
+    rho: float
 
     @classmethod
     def at_rest(cls, params, **overrides):
-        """Undeformed, non-moving structure at the origin; fields overridable by keyword."""
+        """Undeformed, non-moving structure at the origin in air of density params.rho; fields
+        overridable by keyword."""
         n = params.n_nodes
         values = dict(R_a=params.R0_a.copy(), Psi=np.zeros((n, 3)), R_a_dot=np.zeros((n, 3)),
                       Psi_dot=np.zeros((n, 3)), v_a=np.zeros(3), omega_a=np.zeros(3),
-                      quat=np.array([1.0, 0, 0, 0]), p_G=np.zeros(3), delta=np.zeros(params.n_controls))
+                      quat=np.array([1.0, 0, 0, 0]), p_G=np.zeros(3), delta=np.zeros(params.n_controls),
+                      rho=params.rho)
         values.update(overrides)
         return cls(**values)
 
@@ -214,7 +219,8 @@ class UVLMInputs:
         n = params.n_nodes
         shapes = dict(R_a=(n, 3), Psi=(n, 3), R_a_dot=(n, 3), Psi_dot=(n, 3), v_a=(3,),
                       omega_a=(3,), quat=(4,), p_G=(3,), delta=(params.n_controls,))
-        out = UVLMInputs(**{k: finite_array(k, getattr(self, k), s) for k, s in shapes.items()})
+        out = UVLMInputs(**{k: finite_array(k, getattr(self, k), s) for k, s in shapes.items()},
+                         rho=finite_number("rho", self.rho, positive=True))
         norm = np.linalg.norm(out.quat)
         if abs(norm - 1.0) > 1e-6:
             raise ValueError(f"quat must be a unit quaternion, |quat| = {norm}")

@@ -284,7 +284,7 @@ class UVLM:
             w.Gamma_w[:] = G[-1]
 
     def _outputs(self, state, geometry, inputs, velocities):
-        """Loads (Eqs. 7-9, 35-36) and coefficients from the solved state."""
+        """Loads (Eqs. 7-9, 35-36) at the density inputs.rho and coefficients from the solved state."""
         p = self.params
         P, _, V_kin, u_w = velocities
         # q*: wake + streamwise bound segments + trailing-edge segment (Eq. 9)
@@ -311,7 +311,7 @@ class UVLM:
                                                   self._split(V_kin), self._split(u_w), self._split(q_star)):
             n, area = g.normal_area_G
             tau_i, tau_j, db, dc, _ = panel_frames(g.X_G, g.ring_G)
-            F_G = panel_forces(p.rho, n, area, tau_i, tau_j, db, dc, G, Gd, Vk + uw, qs, Vk)
+            F_G = panel_forces(inputs.rho, n, area, tau_i, tau_j, db, dc, G, Gd, Vk + uw, qs, Vk)
             F_a = F_G @ C_Ga
             x_a = panel_frames(g_new.X_a, g_new.ring_a)[4]
             panel_loads_to_nodes(s.node_indices, x_a, F_a, inputs.R_a, F_nodes, M_nodes)
@@ -320,7 +320,7 @@ class UVLM:
             M_s = C_Ga @ np.cross(x_a - p.ref_point_a, F_a).reshape(-1, 3).sum(axis=0)
             S_ref = s.ref_area or panel_normals_and_areas(g_new.X_a)[1].sum()
             c_ref = s.ref_chord or S_ref / np.linalg.norm(g_new.X_a[0, -1] - g_new.X_a[0, 0])
-            qS = 0.5 * p.rho * speed ** 2 * S_ref if speed > 0 else np.inf
+            qS = 0.5 * inputs.rho * speed ** 2 * S_ref if speed > 0 else np.inf
             coeffs.append((F_s @ e_L / qS, F_s @ e_D / qS, F_s @ e_Y / qS, M_s @ C_Ga[:, 1] / (qS * c_ref)))
         F_total_a = F_nodes.sum(axis=0)
         M_total_a = M_nodes.sum(axis=0) + np.cross(inputs.R_a, F_nodes).sum(axis=0)
