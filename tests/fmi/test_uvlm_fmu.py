@@ -171,6 +171,29 @@ def test_density_input_scales_the_loads_step_by_step(built):
     assert_step_refused(built["uvlm"], DT, ("rho", -0.1), "rho: must be > 0")
 
 
+def test_uniform_gust_input_is_the_turned_free_stream(built):
+    """v_gust_G = (0, 0, w) in G on the case's free stream V at alpha equals, from the steady start
+    on, the free stream V' = |u|, alpha' = atan2(u_z, u_x) of u = u_inf + v_gust without it
+    (the lattice and the wake in the same disturbed stream): the loads to 1e-12."""
+    p, w = load_case(CASE).uvlm_params(), 0.8
+    u = p.u_inf_G + [0.0, 0.0, w]
+    common = START | {"steady_start": True}
+    gust = Instance(built["uvlm"], start=common | {"v_gust_G[3]": w})
+    turned = Instance(built["uvlm"], start=common | {"V_inf": float(np.hypot(u[0], u[2])),
+                                                     "alpha": float(np.arctan2(u[2], u[0]))})
+    still = Instance(built["uvlm"], start=common)
+    loads = names("F_a", (N_NODES, 3)) + names("M_a", (N_NODES, 3)) + names("F_total_G", (3,)) + ["Gamma_b_max"]
+    for k in range(N + 1):
+        a, b = np.array(gust.real(*loads)), np.array(turned.real(*loads))
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * np.abs(b).max())
+        for unit in (gust, turned, still):
+            unit.step(DT)
+    lift = gust.real("F_total_G[3]")[0] - still.real("F_total_G[3]")[0]
+    for unit in (gust, turned, still):
+        unit.close()
+    assert lift > 0.0  # an upward gust adds lift
+
+
 def test_rollback_and_serialize_are_bit_exact(built):
     """Across deforming steps (A_b LU rebuilt) and rigid ones (cached LU reused)."""
     u = Instance(built["uvlm"], start=START)

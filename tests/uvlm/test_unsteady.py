@@ -9,7 +9,7 @@ import functools
 import numpy as np
 import pytest
 
-from sharpfmu.uvlm import Gust, UVLMInputs
+from sharpfmu.uvlm import UVLM, Gust, UVLMInputs
 from sharpfmu.uvlm.gust import gust_panel_velocity_G
 from wings import quasi_2d, run, steady
 
@@ -238,3 +238,33 @@ def test_harmonic_pitch_about_quarter_chord_vs_theodorsen():
     assert abs(got) == pytest.approx(abs(ref), rel=0.05)
     assert abs(np.degrees(np.angle(got / ref))) < 5.0
 
+
+
+
+@pytest.mark.parametrize("free_wake", [False, True])
+def test_uniform_gust_input_is_a_change_of_the_free_stream(free_wake):
+    """A vertical gust w uniform in space (UVLMInputs.v_gust_G) on a wing at alpha in a free stream
+    V is the free stream V' = |V e + w z|, alpha' = atan2(V sin alpha + w, V cos alpha) without
+    it: the same steady solution and, from rest, the same wake (convected with the disturbed
+    stream) and loads at every step, to round-off; with the free wake (Eq. 5) as well."""
+    alpha, w = np.radians(2.0), 0.7
+    params = quasi_2d(alpha=alpha, wake_rows=40, free_wake=free_wake)
+    u = U * np.array([np.cos(alpha), 0.0, np.sin(alpha)]) + [0.0, 0.0, w]
+    turned = quasi_2d(alpha=np.arctan2(u[2], u[0]), wake_rows=40, free_wake=free_wake, V_inf=np.hypot(u[0], u[2]))
+    gusty, still = UVLMInputs.at_rest(params, v_gust_G=np.array([0.0, 0.0, w])), UVLMInputs.at_rest(turned)
+    np.testing.assert_allclose(turned.u_inf_G, params.u_inf_G + gusty.v_gust_G, rtol=0, atol=1e-14)
+
+    def same(a, b):
+        for name in ("Gamma_b", "F_total_G", "M_total_G", "F_a", "F_panel_G"):
+            x, y = getattr(a, name), getattr(b, name)
+            np.testing.assert_allclose(x, y, rtol=1e-13, atol=1e-13 * np.abs(y).max(), err_msg=name)
+
+    same(UVLM(params, gusty).solve_steady(gusty, DT), UVLM(turned, still).solve_steady(still, DT))
+    by_gust, by_stream = UVLM(params, gusty), UVLM(turned, still)
+    for k in range(12):
+        a, b = by_gust.step(k * DT, DT, gusty), by_stream.step(k * DT, DT, still)
+        same(a, b)
+    for wa, wb in zip(by_gust.state.wakes, by_stream.state.wakes):
+        np.testing.assert_allclose(wa.active_corners, wb.active_corners, rtol=0, atol=1e-12)
+    # the gust's lift: small angles, lift ~ alpha + w/V, three times that without the gust
+    assert a.F_total_G[2] / run(params, 12, DT)[-1].F_total_G[2] == pytest.approx((alpha + w / U) / alpha, rel=0.01)

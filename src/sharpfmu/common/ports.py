@@ -108,12 +108,14 @@ rho = Port("rho", (), "kg/m3", "air density at the altitude of the origin of a")
 # every exchanged port but the per-surface controls (``control(name)``)
 EXCHANGED = FRAME_MOTION + NODAL_STATE + NODAL_LOADS + RESULTANT_LOADS + (thrust, rho)
 
-# ---- inputs from outside sharpfmu (a controller: connected explicitly) -----------------------
+# ---- inputs from outside sharpfmu (a controller, a gust model: connected explicitly) ---------
 # No unit of ours outputs them; at their start 0 the case's commands and free stream are unchanged.
 delta_input = Port("delta_input", (CONTROLS,), "rad", "deflection per control surface added to its trim + "
                    "schedule command (a controller's), positive trailing edge down")
 thrust_input = Port("thrust_input", (ENGINES,), "N", "thrust per engine added to its trim + schedule command")
-EXTERNAL = (delta_input, thrust_input)
+v_gust_G = Port("v_gust_G", (3,), "m/s", "gust velocity in G, uniform over the lattice and the wake: added to "
+                "the free stream and to the prescribed gust field", "G")
+EXTERNAL = (delta_input, thrust_input, v_gust_G)
 
 # ---- start parameters the master sets (a trimmed start, Sec. V.D) ----------------------------
 R_a_0 = Port("R_a_0", (NODES, 3), "m", "initial nodal position in a (free flight)", "a")

@@ -5,7 +5,8 @@ UVLMDocument (``sharpfmu.uvlm.io``). The exchanged variables are declared from
 ``sharpfmu.common.ports``: the beam's outputs R_a, Psi, R_a_dot, Psi_dot, v_a, omega_a, quat,
 p_G as inputs, the nodal loads F_a, M_a (the beam's inputs) as outputs; the density ``rho`` is
 an input too (flightdyn's output at the altitude of a; start: the document's density), so the
-loads follow the altitude step by step. Start values of the inputs are the reference
+loads follow the altitude step by step; ``v_gust_G`` (start 0) is a gust velocity uniform in
+space that a gust model may drive, added to the free stream (UVLMInputs.v_gust_G). Start values of the inputs are the reference
 configuration at rest, so the FMU alone is a rigid wing in the free stream. The inputs of a
 doStep describe the structure at its end, t + dt. If the inputs at
 the end of initialization do not make a valid lattice (an importer such as libcosim may
@@ -27,7 +28,7 @@ from sharpfmu.uvlm.paraview import UVLMSeries
 DOCUMENT_FILE = "uvlm.json"
 GUST_KINDS = {0: None, 1: "1-cos", 2: "sharp"}  # Integer parameter gust_kind -> Gust.kind
 
-INPUTS = ports.NODAL_STATE + ports.FRAME_MOTION  # the array UVLMInputs fields of the same names
+INPUTS = ports.NODAL_STATE + ports.FRAME_MOTION + (ports.v_gust_G,)  # the array UVLMInputs fields of the same names
 # inputs whose text here says more than the port's
 DESCRIPTIONS = {"R_a": "beam nodal position in a (beam FMU output R_a)",
                 "Psi": "beam nodal CRV, rotation of the node triad from its reference (beam FMU output Psi)"}

@@ -270,6 +270,9 @@ class LinearUVLM:
         if inputs_ref.rho != params.rho:
             raise ValueError(f"inputs_ref.rho = {inputs_ref.rho} differs from params.rho = {params.rho}: the linear "
                              "model's loads are at params.rho (give the reference inputs that density)")
+        if np.any(inputs_ref.v_gust_G):
+            raise ValueError(f"inputs_ref.v_gust_G = {inputs_ref.v_gust_G}: the linear model is about the free "
+                             "stream params.u_inf_G (change V_inf, alpha, beta instead)")
         self.inputs_ref = inputs_ref
         self._build_reference(inputs_ref)
         self._build_dynamics()
@@ -289,7 +292,8 @@ class LinearUVLM:
         self.geometry = state.geometry
         self.Gamma_b_ref = state.Gamma_b.copy()
         self.Gamma_w_ref = np.concatenate([w.Gamma_w.ravel() for w in state.wakes])
-        P, self.n_G, self.V_kin_ref, self.u_w_ref = model.collocation_velocities(state, state.geometry)
+        P, self.n_G, self.V_kin_ref, self.u_w_ref = model.collocation_velocities(state, state.geometry,
+                                                                                 self.params.u_inf_G)
         self.n_b, self.n_w = self.Gamma_b_ref.size, self.Gamma_w_ref.size
         rc = self.params.core_radius
         # velocity influence (3 n_b x n_w, 3 n_b x n_b) of the wake and of the q* segments (Eq. 9);

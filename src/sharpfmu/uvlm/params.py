@@ -190,6 +190,9 @@ class UVLMInputs:
     p_G            : (3,) m  a-frame origin in G
     delta          : (n_controls,) rad  control-surface deflections
     rho            : kg/m^3  air density (the loads, Eqs. 7-8, scale with it; the circulation does not)
+    v_gust_G       : (3,) m/s  gust velocity in G, uniform in space: added to the free stream at
+                     the lattice and at the wake corners (the air mass moves with it), on top of
+                     the prescribed gust field; held over the step
     """
     R_a: np.ndarray
     Psi: np.ndarray
@@ -201,16 +204,17 @@ class UVLMInputs:
     p_G: np.ndarray
     delta: np.ndarray
     rho: float
+    v_gust_G: np.ndarray
 
     @classmethod
     def at_rest(cls, params, **overrides):
-        """Undeformed, non-moving structure at the origin in air of density params.rho; fields
-        overridable by keyword."""
+        """Undeformed, non-moving structure at the origin in still air (no uniform gust) of
+        density params.rho; fields overridable by keyword."""
         n = params.n_nodes
         values = dict(R_a=params.R0_a.copy(), Psi=np.zeros((n, 3)), R_a_dot=np.zeros((n, 3)),
                       Psi_dot=np.zeros((n, 3)), v_a=np.zeros(3), omega_a=np.zeros(3),
                       quat=np.array([1.0, 0, 0, 0]), p_G=np.zeros(3), delta=np.zeros(params.n_controls),
-                      rho=params.rho)
+                      rho=params.rho, v_gust_G=np.zeros(3))
         values.update(overrides)
         return cls(**values)
 
@@ -218,7 +222,7 @@ class UVLMInputs:
         """Copy with float arrays of the right shapes, or ValueError naming the bad input."""
         n = params.n_nodes
         shapes = dict(R_a=(n, 3), Psi=(n, 3), R_a_dot=(n, 3), Psi_dot=(n, 3), v_a=(3,),
-                      omega_a=(3,), quat=(4,), p_G=(3,), delta=(params.n_controls,))
+                      omega_a=(3,), quat=(4,), p_G=(3,), delta=(params.n_controls,), v_gust_G=(3,))
         out = UVLMInputs(**{k: finite_array(k, getattr(self, k), s) for k, s in shapes.items()},
                          rho=finite_number("rho", self.rho, positive=True))
         norm = np.linalg.norm(out.quat)

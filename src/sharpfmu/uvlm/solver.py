@@ -1,15 +1,16 @@
 """UVLM time stepping (Eqs. 2-6) and steady solution, with all state in one UVLMState.
 
 Per step n -> n+1 (``UVLM.step``):
-1. wake convection velocities at the wake corners of step n: free stream (prescribed
-   wake) or free stream + gust + velocity induced by all bound and wake rings with
-   Gamma^n (free wake, Eq. 5);
+1. wake convection velocities at the wake corners of step n: free stream u_G (prescribed
+   wake) or u_G + gust + velocity induced by all bound and wake rings with Gamma^n (free
+   wake, Eq. 5); u_G = u_inf + v_gust_G, the free stream plus the uniform gust input of the
+   step (UVLMInputs.v_gust_G: the whole air mass, lattice and wake, moves with it);
 2. lattice X_b^(n+1) and its velocities from the beam inputs (Eqs. 33-34); each wake
    moves one line downstream, line 0 attaches to the trailing edge and row 0 takes the
    trailing-edge circulation Gamma_b^n (Kutta, Eqs. 4 and 6);
 3. non-penetration (Eqs. 2-3) at the collocation points of X_b^(n+eps):
-   A_b Gamma_b^(n+1) = -n . (V_kin + u_wake), V_kin = u_inf + u_gust - X_dot_b, u_gust
-   averaged over each panel's chord line;
+   A_b Gamma_b^(n+1) = -n . (V_kin + u_wake), V_kin = u_G + u_gust - X_dot_b, u_gust (the
+   prescribed field, frozen in the air moving with u_inf) averaged over each panel's chord line;
 4. dGamma_b/dt by second-order backward difference (BDF2; first step and
    ``second_order_Gamma_dot=False``: first order), panel loads (Eqs. 7-9), nodal loads (Eqs. 35-36).
 A_b depends only on the lattice in the a frame; its LU factors are reused while that
@@ -153,26 +154,28 @@ class UVLM:
                                                self._offsets[-1], self.params.core_radius)
 
     # -- velocities ---------------------------------------------------------------
-    def _wake_corner_velocity(self, state):
-        """Velocity (per wake, (n_rows+1, N+1, 3)) of the wake corners at the state's time (Eqs. 4-5)."""
+    def _wake_corner_velocity(self, state, u_G):
+        """Velocity (per wake, (n_rows+1, N+1, 3)) of the wake corners at the state's time (Eqs. 4-5)
+        in the free stream u_G (3,) m/s, G (u_inf + the uniform gust)."""
         if not self.params.free_wake:
-            return [np.broadcast_to(self.params.u_inf_G, w.active_corners.shape) for w in state.wakes]
-        return self._wake_corner_velocity_free(state)
+            return [np.broadcast_to(u_G, w.active_corners.shape) for w in state.wakes]
+        return self._wake_corner_velocity_free(state, u_G)
 
-    def _wake_corner_velocity_free(self, state):
-        """u_inf + u_gust + velocity induced by all bound and wake rings at the wake corners."""
+    def _wake_corner_velocity_free(self, state, u_G):
+        """u_G + u_gust + velocity induced by all bound and wake rings at the wake corners."""
         u_inf = self.params.u_inf_G
         corners = [w.active_corners for w in state.wakes]
         P = np.concatenate([c.reshape(-1, 3) for c in corners])
         A, B, G = kernels.concat_segments([self._bound_segments(state.geometry, state.Gamma_b),
                                            self._wake_segments(state.wakes)])
-        u = (kernels.induced_velocity(P, A, B, G, self.params.core_radius) + u_inf
+        u = (kernels.induced_velocity(P, A, B, G, self.params.core_radius) + u_G
              + gust_velocity_G(self.params.gust, P, state.t, u_inf))
         sizes = np.cumsum([c.shape[0] * c.shape[1] for c in corners])[:-1]
         return [v.reshape(c.shape) for v, c in zip(np.split(u, sizes), corners)]
 
-    def _kinematic_velocity(self, geometry_solve, geometry_new, t):
-        """Collocation points and V_kin = u_inf + u_gust - X_dot there (n_panels, 3), G (Eq. 3).
+    def _kinematic_velocity(self, geometry_solve, geometry_new, t, u_G):
+        """Collocation points and V_kin = u_G + u_gust - X_dot there (n_panels, 3), G (Eq. 3), u_G
+        the free stream plus the uniform gust (3,).
 
         u_gust is the gust velocity averaged over each panel of geometry_solve
         (gust.gust_panel_velocity_G), so a sharp front inside a panel counts with the
@@ -183,7 +186,7 @@ class UVLM:
         u_inf = self.params.u_inf_G
         u_gust = np.concatenate([gust_panel_velocity_G(self.params.gust, g.X_G, t, u_inf).reshape(-1, 3)
                                  for g in geometry_solve])
-        return P, u_inf + u_gust - X_dot
+        return P, u_G + u_gust - X_dot
 
     # -- stepping -----------------------------------------------------------------
     def step(self, t, dt, inputs):
@@ -191,9 +194,10 @@ class UVLM:
         if not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be positive and finite, got {dt}")
         inputs = inputs.validated(self.params)
+        u_G = self.params.u_inf_G + inputs.v_gust_G
         old = self.state
         geometry_new = self._geometry(inputs)
-        V_w = self._wake_corner_velocity(old)
+        V_w = self._wake_corner_velocity(old, u_G)
         Gamma_te = [G[-1].copy() for G in self._split(old.Gamma_b)]
         new = UVLMState(t=float(t + dt), Gamma_b=old.Gamma_b.copy(), Gamma_b_dot=old.Gamma_b_dot.copy(),
                         wakes=copy.deepcopy(old.wakes), geometry=geometry_new)
@@ -201,7 +205,7 @@ class UVLM:
             w.shed(v * dt, g.ring_G[-1], G)
         geometry_solve = [interpolate_geometry(g0, g1, self.params.epsilon)
                           for g0, g1 in zip(old.geometry, geometry_new)]
-        velocities = self.collocation_velocities(new, geometry_solve)
+        velocities = self.collocation_velocities(new, geometry_solve, u_G)
         P, n, V_kin, u_w = velocities
         rhs = -np.sum(n * (V_kin + u_w), axis=-1)
         lu = self._lu_factors(geometry_solve)
@@ -216,10 +220,11 @@ class UVLM:
         self.state = new
         return outputs
 
-    def collocation_velocities(self, state, geometry):
+    def collocation_velocities(self, state, geometry, u_G):
         """Collocation points, normals, V_kin and wake-induced velocity (n_panels, 3), G, of the
-        solve lattice ``geometry`` with the kinematic velocities of ``state.geometry``."""
-        P, V_kin = self._kinematic_velocity(geometry, state.geometry, state.t)
+        solve lattice ``geometry`` with the kinematic velocities of ``state.geometry`` in the
+        free stream ``u_G`` (3,) m/s, G (u_inf_G + the uniform gust)."""
+        P, V_kin = self._kinematic_velocity(geometry, state.geometry, state.t, u_G)
         n = np.concatenate([g.normal_area_G[0].reshape(-1, 3) for g in geometry])
         A, B, G = self._wake_segments(state.wakes)
         return P, n, V_kin, kernels.induced_velocity(P, A, B, G, self.params.core_radius)
@@ -238,10 +243,11 @@ class UVLM:
         """
         inputs = inputs.validated(self.params)
         p = self.params
+        u_G = p.u_inf_G + inputs.v_gust_G
         geometry = self._geometry(inputs)
         size = max(np.ptp(g.X_G.reshape(-1, 3), axis=0).max() for g in geometry)
         te = [g.ring_G[-1] for g in geometry]
-        V_te = [p.u_inf_G + gust_velocity_G(p.gust, x, 0.0, p.u_inf_G) - g.X_dot_G[-1]
+        V_te = [u_G + gust_velocity_G(p.gust, x, 0.0, p.u_inf_G) - g.X_dot_G[-1]
                 for x, g in zip(te, geometry)]
         wakes = [Wake.empty(int(p.wake_rows), x) for x in te]
         for w, x, v in zip(wakes, te, V_te):
@@ -253,19 +259,20 @@ class UVLM:
         for iteration in range(relax_iterations + 1):
             if far_factor is not None:
                 _push_far_line(wakes, far_factor * size)
-            self._solve_steady_circulation(state, geometry)
+            self._solve_steady_circulation(state, geometry, u_G)
             if iteration < relax_iterations:
-                V_w = self._wake_corner_velocity_free(state)
+                V_w = self._wake_corner_velocity_free(state, u_G)
                 for w, v in zip(wakes, V_w):
                     marched = w.X_G[0] + dt * np.concatenate([np.zeros_like(v[:1]), np.cumsum(v[:-1], axis=0)])
                     w.X_G[:] = (1 - relaxation) * w.X_G + relaxation * marched
-        velocities = self.collocation_velocities(state, geometry)
+        velocities = self.collocation_velocities(state, geometry, u_G)
         self.state = state
         return self._outputs(state, geometry, inputs, velocities)
 
-    def _solve_steady_circulation(self, state, geometry):
-        """(A_b + A_w E) Gamma_b = -n . V_kin with every wake strip at its trailing-edge Gamma."""
-        P, V_kin = self._kinematic_velocity(geometry, geometry, state.t)
+    def _solve_steady_circulation(self, state, geometry, u_G):
+        """(A_b + A_w E) Gamma_b = -n . V_kin (free stream u_G) with every wake strip at its
+        trailing-edge Gamma."""
+        P, V_kin = self._kinematic_velocity(geometry, geometry, state.t, u_G)
         n = np.concatenate([g.normal_area_G[0].reshape(-1, 3) for g in geometry])
         A, B, col = [], [], []
         for s, g, w, off in zip(self.params.surfaces, geometry, state.wakes, self._offsets[:-1]):
@@ -284,7 +291,9 @@ class UVLM:
             w.Gamma_w[:] = G[-1]
 
     def _outputs(self, state, geometry, inputs, velocities):
-        """Loads (Eqs. 7-9, 35-36) at the density inputs.rho and coefficients from the solved state."""
+        """Loads (Eqs. 7-9, 35-36) at the density inputs.rho and coefficients from the solved state
+        (wind axes and dynamic pressure of the undisturbed relative flow u_inf_G - C^{Ga} v_a:
+        the gusts, prescribed and uniform, are disturbances of it)."""
         p = self.params
         P, _, V_kin, u_w = velocities
         # q*: wake + streamwise bound segments + trailing-edge segment (Eq. 9)

@@ -59,11 +59,12 @@ def case_uvlm(case, **overrides):
 
 def uvlm_inputs(params, state, delta):
     """UVLMInputs of a BeamState (Eqs. 33-34: R_a, Psi, their rates, motion of a) and
-    control deflections ``delta`` [rad], in air of the density params.rho."""
+    control deflections ``delta`` [rad], in still air of the density params.rho."""
     f = state.frame
     return UVLMInputs(R_a=state.R_a, Psi=state.Psi, R_a_dot=state.qd[:, :3], Psi_dot=state.qd[:, 3:],
                       v_a=f.v_a, omega_a=f.omega_a, quat=f.quat, p_G=state.p_G,
-                      delta=np.broadcast_to(np.asarray(delta, float), (params.n_controls,)), rho=params.rho)
+                      delta=np.broadcast_to(np.asarray(delta, float), (params.n_controls,)), rho=params.rho,
+                      v_gust_G=np.zeros(3))
 
 
 def aero_loads_a(outputs):
