@@ -9,9 +9,9 @@ import pytest
 from sharpfmu.common import ports
 from sharpfmu.master.cli import parser
 from sharpfmu.master.cosim import SCHEMES, StrongCoupling
-from sharpfmu.master.cosim.links import declared_ports, port_connections
+from sharpfmu.master.cosim.links import Connection, connections, declared_ports, port_connections
 from sharpfmu.master.cosim.start import start_values
-from sharpfmu.master.cosim.system import CoupledSystem
+from sharpfmu.master.cosim.system import CoupledSystem, _can_roll_back
 from sharpfmu.master.settings import SCHEME_NAMES, SimulateSettings, tip_node
 from sharpfmu.master.studies.simulate import simulate
 
@@ -122,6 +122,50 @@ def test_an_input_fed_by_two_units_is_refused_where_the_links_are_made():
     uvlm = FakeUnit("uvlm", inputs=names(ports.v_a))
     with pytest.raises(ValueError, match=r"uvlm input 'v_a\[1\]' is an output of both beam and flightdyn"):
         port_connections([beam, flightdyn, uvlm])
+
+
+def test_explicit_connections_join_the_port_links_of_their_pair():
+    """A controller of its own names: its Connections to and from flightdyn, after the ports of
+    the same pair (flightdyn -> uvlm: delta_elevator by port, none explicit)."""
+    flightdyn = FakeUnit("flightdyn", inputs=["delta_input[1]"], outputs=["delta_elevator", "altitude", "euler[2]"])
+    uvlm = FakeUnit("uvlm", inputs=["delta_elevator"])
+    controller = FakeUnit("controller", inputs=["h", "theta"], outputs=["u"])
+    explicit = [Connection("flightdyn", "altitude", "controller", "h"),
+                Connection("controller", "u", "flightdyn", "delta_input[1]"),
+                Connection("flightdyn", "euler[2]", "controller", "theta")]
+    found = {(src.name, dst.name): (a, b) for src, dst, a, b in connections([controller, flightdyn, uvlm], explicit)}
+    assert found == {("flightdyn", "uvlm"): (("delta_elevator",), ("delta_elevator",)),
+                     ("flightdyn", "controller"): (("altitude", "euler[2]"), ("h", "theta")),
+                     ("controller", "flightdyn"): (("u",), ("delta_input[1]",))}
+
+
+@pytest.mark.parametrize("connection, message", [
+    (Connection("pid", "u", "flightdyn", "delta_input[1]"),
+     r"connection pid.u -> flightdyn.delta_input\[1\]: no unit 'pid' \(units: controller, flightdyn, uvlm\)"),
+    (Connection("controller", "y", "flightdyn", "delta_input[1]"), "controller has no Real output 'y'"),
+    (Connection("controller", "u", "flightdyn", "altitude"), "flightdyn has no Real input 'altitude'"),
+    (Connection("controller", "u", "uvlm", "delta_elevator"),
+     "uvlm input 'delta_elevator' is fed by flightdyn already"),
+])
+def test_a_bad_explicit_connection_is_refused_naming_it(connection, message):
+    flightdyn = FakeUnit("flightdyn", inputs=["delta_input[1]"], outputs=["delta_elevator", "altitude"])
+    units = [FakeUnit("controller", inputs=["h"], outputs=["u"]), flightdyn,
+             FakeUnit("uvlm", inputs=["delta_elevator"])]
+    with pytest.raises(ValueError, match=message):
+        connections(units, [connection])
+    twice = [Connection("controller", "u", "flightdyn", "delta_input[1]")] * 2
+    with pytest.raises(ValueError, match=r"flightdyn input 'delta_input\[1\]' is fed by controller already"):
+        connections(units, twice)
+
+
+def test_strong_coupling_needs_every_unit_to_roll_back():
+    """A further FMU without fmi2GetFMUstate (canGetAndSetFMUstate false) is refused for the
+    strong scheme, naming it, before any unit is initialised."""
+    def unit(name, can):
+        return SimpleNamespace(name=name, md=SimpleNamespace(coSimulation=SimpleNamespace(canGetAndSetFMUstate=can)))
+    _can_roll_back([unit("beam", True), unit("uvlm", True)])
+    with pytest.raises(ValueError, match="scheme 'strong' rolls every unit back: controller cannot get and set"):
+        _can_roll_back([unit("controller", False), unit("beam", True)])
 
 
 def test_structured_names_round_trip():

@@ -6,12 +6,12 @@ UVLMDocument (``sharpfmu.uvlm.io``). The exchanged variables are declared from
 p_G as inputs, the nodal loads F_a, M_a (the beam's inputs) as outputs; the density ``rho`` is
 an input too (flightdyn's output at the altitude of a; start: the document's density), so the
 loads follow the altitude step by step; ``v_gust_G`` (start 0) is a gust velocity uniform in
-space that a gust model may drive, added to the free stream (UVLMInputs.v_gust_G). Start values of the inputs are the reference
-configuration at rest, so the FMU alone is a rigid wing in the free stream. The inputs of a
-doStep describe the structure at its end, t + dt. If the inputs at
-the end of initialization do not make a valid lattice (an importer such as libcosim may
-have copied not yet computed outputs of the beam FMU into them), the lattice is built from
-the inputs of the first doStep instead (logged as a warning).
+space that a gust model may drive, added to the free stream (UVLMInputs.v_gust_G). Start
+values of the inputs are the reference configuration at rest, so the FMU alone is a rigid
+wing in the free stream. The inputs of a doStep describe the structure at its end, t + dt.
+If the inputs at the end of initialization do not make a valid lattice (an importer such as
+libcosim may have copied not yet computed outputs of the beam FMU into them), the lattice is
+built from the inputs of the first doStep instead (logged as a warning).
 """
 from dataclasses import replace
 

@@ -5,6 +5,8 @@ The exchanged quantities are the ports of ``sharpfmu.common.ports`` (``ports.EXC
 variables (``R_a[1,1]`` ... ``R_a[n,3]``); ``port_connections`` links each port that one unit
 outputs and another inputs, and refuses a port declared only in part or with other sizes.
 A unit is anything with ``name`` and ``names(causality)`` (a ``Unit``, an FMU's model description).
+A unit whose variables are not ports (a controller FMU of another tool) is linked by explicit
+``Connection``s, output name to input name (``connections``, ``port_links(units, explicit)``).
 """
 from dataclasses import dataclass, field
 import re
@@ -106,6 +108,44 @@ def port_connections(units) -> list:
     return found
 
 
-def port_links(units) -> list:
-    """Links of ``port_connections(units)``."""
-    return [Link(src, dst, names, names) for src, dst, names in port_connections(units)]
+@dataclass(frozen=True)
+class Connection:
+    """The Real output ``src_name`` of the unit named ``src`` copied to the input ``dst_name`` of
+    the unit named ``dst`` (FMI names, e.g. ``Connection("flightdyn", "altitude", "controller", "h")``)."""
+    src: str
+    src_name: str
+    dst: str
+    dst_name: str
+
+
+def connections(units, explicit=()) -> list:
+    """(src, dst, src_names, dst_names) for every pair of units linked: the ports of
+    ``port_connections(units)`` (the same names on both sides) followed by the ``explicit``
+    Connections of the pair; ValueError naming the connection when its unit or variable is
+    not there (an output of ``src``, an input of ``dst``) or when its input is fed already."""
+    by_name = {u.name: u for u in units}
+    found = {(src.name, dst.name): (src, dst, list(names), list(names)) for src, dst, names in port_connections(units)}
+    fed = {(dst, n): src for (src, dst), (_, _, _, names) in found.items() for n in names}
+    for c in explicit:
+        for unit, name, causality in ((c.src, c.src_name, "output"), (c.dst, c.dst_name, "input")):
+            if unit not in by_name:
+                raise ValueError(f"connection {_text(c)}: no unit {unit!r} (units: {', '.join(by_name)})")
+            if name not in by_name[unit].names(causality):
+                raise ValueError(f"connection {_text(c)}: {unit} has no Real {causality} {name!r}")
+        if (c.dst, c.dst_name) in fed:
+            raise ValueError(f"connection {_text(c)}: {c.dst} input {c.dst_name!r} is fed by "
+                             f"{fed[c.dst, c.dst_name]} already")
+        fed[c.dst, c.dst_name] = c.src
+        pair = found.setdefault((c.src, c.dst), (by_name[c.src], by_name[c.dst], [], []))
+        pair[2].append(c.src_name)
+        pair[3].append(c.dst_name)
+    return [(src, dst, tuple(a), tuple(b)) for src, dst, a, b in found.values()]
+
+
+def _text(c):
+    return f"{c.src}.{c.src_name} -> {c.dst}.{c.dst_name}"
+
+
+def port_links(units, explicit=()) -> list:
+    """Links of ``connections(units, explicit)``: port by port, and the explicit Connections."""
+    return [Link(src, dst, a, b) for src, dst, a, b in connections(units, explicit)]

@@ -2,8 +2,8 @@
 
 ``write_ssp(path, fmus, dt, start)`` writes ``SystemStructure.ssd`` (one Component per FMU
 with resources/<unit>.fmu as source, a Connector per connected variable and parameter, a
-Connection per variable of a port one FMU outputs and another inputs,
-``sharpfmu.master.cosim.links.port_connections``,
+Connection per variable of a port one FMU outputs and another inputs and per explicit
+``Connection`` of a further FMU (``sharpfmu.master.cosim.links.connections``),
 ParameterBindings with every parameter's value) and the FMUs under resources/. The step
 is in the DefaultExperiment's OSP annotation (libcosim's fixed-step algorithm).
 """
@@ -13,7 +13,7 @@ import zipfile
 
 from fmpy import read_model_description
 
-from sharpfmu.master.cosim.links import port_connections
+from sharpfmu.master.cosim.links import connections as unit_connections
 from sharpfmu.master.cosim.unit import real_names
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -24,7 +24,7 @@ SSD = "SystemStructure.ssd"
 
 
 class _Model:
-    """An FMU's modelDescription with the ``name``/``names`` of a Unit (for ``port_connections``)."""
+    """An FMU's modelDescription with the ``name``/``names`` of a Unit (for ``connections``)."""
 
     def __init__(self, name, path):
         self.name, self.path = name, Path(path)
@@ -48,18 +48,19 @@ def _value(parent, var, value):
     ET.SubElement(parent, _q(f"ssv:{var.type}"), value=text)
 
 
-def ssd(name, models, dt, start=None):
-    """The SystemStructureDescription element of ``models`` [_Model]; ``start`` {unit: {name: value}}."""
+def ssd(name, models, dt, start=None, connections=()):
+    """The SystemStructureDescription element of ``models`` [_Model]; ``start`` {unit: {name: value}};
+    ``connections``: explicit Connections besides the ports'."""
     for prefix, uri in NS.items():
         ET.register_namespace(prefix, uri)
     start = start or {}
     root = ET.Element(_q("ssd:SystemStructureDescription"), name=name, version="1.0")
     system = ET.SubElement(root, _q("ssd:System"), name=name)
     elements = ET.SubElement(system, _q("ssd:Elements"))
-    links = port_connections(models)
+    links = unit_connections(models, connections)
     for m in models:
-        connected = {n: "output" for src, _, names in links if src is m for n in names}
-        connected.update({n: "input" for _, dst, names in links if dst is m for n in names})
+        connected = {n: "output" for src, _, names, _ in links if src is m for n in names}
+        connected.update({n: "input" for _, dst, _, names in links if dst is m for n in names})
         bound = {n: v for n, v in m.variables.items() if v.causality == "parameter"}
         bound.update({n: m.variables[n] for n in start.get(m.name, {})})
         comp = ET.SubElement(elements, _q("ssd:Component"), name=m.name, source=f"resources/{m.path.name}",
@@ -75,10 +76,10 @@ def ssd(name, models, dt, start=None):
         for n, var in bound.items():
             _value(ET.SubElement(params, _q("ssv:Parameter"), name=n), var, start.get(m.name, {}).get(n))
     conns = ET.SubElement(system, _q("ssd:Connections"))
-    for src, dst, names in links:
-        for n in names:
-            ET.SubElement(conns, _q("ssd:Connection"), startElement=src.name, startConnector=n,
-                          endElement=dst.name, endConnector=n)
+    for src, dst, src_names, dst_names in links:
+        for a, b in zip(src_names, dst_names):
+            ET.SubElement(conns, _q("ssd:Connection"), startElement=src.name, startConnector=a,
+                          endElement=dst.name, endConnector=b)
     experiment = ET.SubElement(root, _q("ssd:DefaultExperiment"), startTime="0.0")
     annotation = ET.SubElement(ET.SubElement(experiment, _q("ssd:Annotations")), _q("ssc:Annotation"),
                                type="com.opensimulationplatform")
@@ -86,12 +87,13 @@ def ssd(name, models, dt, start=None):
     return root
 
 
-def write_ssp(path, fmus, dt, start=None, name=None):
+def write_ssp(path, fmus, dt, start=None, name=None, connections=()):
     """``path`` (.ssp): SystemStructure.ssd and resources/<unit>.fmu of ``fmus`` {unit: path}
-    in the stepping order given; ``dt`` [s] the communication step; ``start`` {unit: {name: value}}."""
+    in the stepping order given; ``dt`` [s] the communication step; ``start`` {unit: {name: value}};
+    ``connections``: explicit Connections of further FMUs (a controller)."""
     path = Path(path)
     models = [_Model(u, p) for u, p in fmus.items()]
-    tree = ET.ElementTree(ssd(name or path.stem, models, dt, start))
+    tree = ET.ElementTree(ssd(name or path.stem, models, dt, start, connections))
     ET.indent(tree)
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr(SSD, ET.tostring(tree.getroot(), xml_declaration=True, encoding="utf-8"))

@@ -6,6 +6,11 @@ not depend on the structure and reach the uvlm and beam in the same step); the b
 link sends the structural predictor ``x + dt x_dot`` of R_a and Psi (``PREDICTED``). The
 units are linked port by port (sharpfmu.master.cosim.links) and initialised together: the
 initial outputs pass on in initialization mode in the order ``INIT_ORDER``.
+
+Further FMUs (any name not in ``UNIT_ORDER``, e.g. a controller of another tool) join by
+explicit ``Connection``s; they come first in both orders: stepping, they read the case units'
+outputs at t and their outputs reach those units in the same step (as flightdyn's commands
+reach the uvlm); initialising, their initial outputs are passed on first.
 """
 
 from sharpfmu.common import ports
@@ -33,22 +38,36 @@ def _groups(unit):
     return out, unit.refs(names)
 
 
+def _can_roll_back(units):
+    """ValueError naming the first unit that cannot get and set its FMU state (strong coupling needs it)."""
+    for unit in units:
+        if not unit.md.coSimulation.canGetAndSetFMUstate:
+            raise ValueError(f"scheme 'strong' rolls every unit back: {unit.name} cannot get and set its FMU state "
+                             "(canGetAndSetFMUstate false)")
+
+
 class CoupledSystem:
     """The case's FMUs as Units, linked port by port, initialised together, advanced by a scheme.
 
     ``fmus`` {unit: path}; ``scheme`` a key of SCHEMES; ``start`` {unit: {name: value}};
     ``predictor``: extrapolate the beam -> uvlm link; ``tol``, ``max_passes``: strong coupling
-    (defaults: sharpfmu.master.settings.SimulateSettings).
+    (defaults: sharpfmu.master.settings.SimulateSettings); ``connections``: explicit
+    ``Connection``s of the further FMUs in ``fmus`` (module docstring).
     """
 
     def __init__(self, fmus, scheme=SimulateSettings.scheme, start=None, predictor=SimulateSettings.predictor, t0=0.0,
-                 tol=SimulateSettings.tolerance, max_passes=SimulateSettings.max_passes):
+                 tol=SimulateSettings.tolerance, max_passes=SimulateSettings.max_passes, connections=()):
         if scheme not in SCHEMES:
             raise ValueError(f"scheme: expected one of {', '.join(SCHEMES)}, got {scheme!r}")
-        self.units = {u: Unit(fmus[u], u) for u in UNIT_ORDER if u in fmus}
-        units = list(self.units.values())
+        self.further = [u for u in fmus if u not in UNIT_ORDER]
+        self.units = {}
         try:
-            self.links = port_links(units)
+            for u in self.further + [u for u in UNIT_ORDER if u in fmus]:
+                self.units[u] = Unit(fmus[u], u)
+            units = list(self.units.values())
+            if scheme == "strong":
+                _can_roll_back(units)
+            self.links = port_links(units, connections)
             self._initialize(t0, start or {})
         except Exception:
             self.close()
@@ -64,7 +83,7 @@ class CoupledSystem:
     def _initialize(self, t0, start):
         for name, unit in self.units.items():
             unit.enter_initialization(t0, start.get(name))
-        for src in INIT_ORDER:
+        for src in self.further + list(INIT_ORDER):
             for ln in self.links:
                 if ln.src.name == src:
                     ln.transfer()
