@@ -1,6 +1,8 @@
 """Closed loop (issue 11, item 6): the uvlm's density follows flightdyn's altitude, linked port by
-port by the master and in the SSP file."""
+port by the master and in the SSP file; a controller FMU of another tool (examples/controller)
+in the loop of the trimmed HALE, run from one SSP file by libcosim and by our master alike."""
 from pathlib import Path
+import subprocess
 import sys
 import zipfile
 
@@ -38,3 +40,69 @@ def test_the_uvlm_density_follows_the_altitude(rigid):
             rho_in = uvlm.get(uvlm.refs(["rho"]))[0]
             assert rho_in == out["rho"][0] == pytest.approx(isa(out["altitude"][0]).rho, rel=1e-12)
         assert out["altitude"][0] > 20000.0 and rho_in < isa(20000.0).rho
+
+
+# ---- a controller FMU of another tool in the loop (examples/controller) ----------------------
+sys.path.insert(0, str(ROOT / "examples" / "controller"))
+from closed_loop import CONTROLLER, OUTPUTS, closed_loop, run_master  # noqa: E402
+
+STEPS = 10
+
+
+@pytest.fixture(scope="module")
+def loop(tmp_path_factory):
+    """The trimmed HALE of cases/hale_doublet.toml with the altitude hold, and its SSP file."""
+    return closed_loop(tmp_path_factory.mktemp("closed_loop"))
+
+
+def final_values(text):
+    """{unit.name: value} and t of the 'final ...' line of an example script's stdout."""
+    line = [ln for ln in text.splitlines() if ln.startswith("final ")][-1]
+    pairs = dict(item.split("=") for item in line.split()[1:])
+    return float(pairs.pop("t")), {k: float(v) for k, v in pairs.items()}
+
+
+def test_the_ssp_holds_the_controller_and_its_connections(loop):
+    """One SSP file: the four FMUs, the controller's five explicit connections (flightdyn's
+    altitude, pitch, pitch rate and climb rate in, the elevator increment out) beside the
+    port links, its gains and set points bound; a plain pythonfmu FMU (no sharpfmu port)."""
+    with zipfile.ZipFile(loop.ssp) as z:
+        names, text = set(z.namelist()), z.read(SSD).decode()
+    assert names == {SSD} | {f"resources/{u}.fmu" for u in (CONTROLLER, "flightdyn", "uvlm", "beam")}
+    for c in loop.connections:
+        assert (f'startElement="{c.src}" startConnector="{c.src_name}" endElement="{c.dst}" '
+                f'endConnector="{c.dst_name}"') in text
+    assert 'endElement="flightdyn" endConnector="delta_input[1]"' in text
+    assert text.count(f'startElement="{CONTROLLER}"') == 1 and text.count(f'endElement="{CONTROLLER}"') == 4
+    assert 'name="k_theta"' in text and 'name="theta_ref"' in text
+    assert loop.start[CONTROLLER]["theta_ref"] == pytest.approx(0.142, abs=1e-3)  # the trim's alpha, 8.14 deg
+
+
+def test_libcosim_and_the_master_agree_on_the_closed_loop(loop):
+    """The SSP file in libcosim (examples/controller/run_ssp.py, fixed step = Jacobi) and the same
+    FMUs, start values and connections in our master (Jacobi, no predictor): the printed outputs
+    equal to 1e-12 after 10 steps; the elevator command is trim + the controller's increment,
+    one step late (Jacobi: flightdyn steps with the controller's output of the step before)."""
+    run = subprocess.run([sys.executable, str(ROOT / "examples" / "controller" / "run_ssp.py"), str(loop.ssp),
+                          "--steps", str(STEPS)], capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert run.returncode == 0, run.stderr[-2000:]
+    t, got = final_values(run.stdout)
+    h = run_master(loop, STEPS)
+    assert t == STEPS * loop.dt and list(got) == [f"{u}.{n}" for u, n in OUTPUTS]
+    np.testing.assert_allclose(list(got.values()), h["final"], rtol=0, atol=1e-12)
+    trim = loop.start["flightdyn"]["delta_trim[1]"]
+    np.testing.assert_allclose(h["delta_elevator"][1:] - trim, h["delta"][:-1], rtol=0, atol=1e-15)
+    assert np.abs(h["delta"]).max() > 1e-4  # the controller acts: the start drifts from the trim
+
+
+@pytest.mark.slow
+def test_the_altitude_hold_holds_through_the_doublet(loop):
+    """Figure 11's doublet, 10 s, Gauss-Seidel + predictor (the case's scheme): open loop the
+    HALE sinks and then climbs in its phugoid; the controller keeps the altitude within a
+    fifth of that excursion and brings it back to the set point (1-2 min)."""
+    steps = int(round(10.0 / loop.dt))
+    held, free = (run_master(loop, steps, "gauss-seidel", True, controller=c) for c in (True, False))
+    dh_held, dh_free = (h["altitude"] - h["altitude"][0] for h in (held, free))
+    assert np.ptp(dh_held) < 0.2 * np.ptp(dh_free)
+    assert abs(dh_held[-1]) < 0.05 * np.ptp(dh_free) < abs(dh_free[-1])  # back at the set point; open loop not
+    assert np.abs(held["delta"]).max() < 0.2  # below the controller's delta_max: never saturated
