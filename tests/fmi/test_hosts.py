@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from sharpfmu.master.build import build_case
-from sharpfmu.master.cosim.ssp import step_size, write_ssp
+from sharpfmu.master.cosim.ssp import PARAMETER_SET, step_size, write_ssp
 from sharpfmu.master.cosim.system import CoupledSystem
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -56,7 +56,7 @@ def test_ecos_command_line_runs_the_hale_ssp_as_our_master(hale, tmp_path):
                     start={u: {"results_csv": str(tmp_path / "ecos" / f"{u}.csv")} for u in UNITS})
     ecos, env = ecos_command(tmp_path)
     run = subprocess.run([str(ecos), "simulate", "--path", str(ssp), "--stopTime", repr(T_END + dt / 2), "--stepSize",
-                          repr(dt), "--noCsv", "--parameterSet", "initialValues", "-l", "warn"],
+                          repr(dt), "--noCsv", "--parameterSet", PARAMETER_SET, "-l", "warn"],
                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
     steps = int(round(T_END / dt))
