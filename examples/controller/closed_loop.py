@@ -2,7 +2,7 @@
 
 The HALE of cases/hale_doublet.toml is trimmed as ``sharpfmu run`` does (nonlinear trim at the
 case's sigma), its FMUs are built and joined by the altitude hold of altitude_hold.py (a plain
-pythonfmu FMU, built here) through explicit connections; one SSP file holds all four FMUs with
+pythonfmu slave, built here) through explicit connections; one SSP file holds all four FMUs with
 the trimmed start values, and our master runs the same system (CoupledSystem with a further FMU).
 
     python examples/controller/closed_loop.py build/loop --steps 10     # build, SSP, our master (Jacobi)
@@ -15,11 +15,11 @@ libcosim's fixed-step master is Jacobi without predictor, the scheme of the mast
 import argparse
 from dataclasses import dataclass
 from pathlib import Path
-import sys
 
 import numpy as np
-from pythonfmu import FmuBuilder
 
+from altitude_hold import AltitudeHold
+from sharpfmu.common.fmi import build_fmu
 from sharpfmu.master.analyses.trim import TrimProblem, trim
 from sharpfmu.master.build import build_case, communication_step
 from sharpfmu.master.case import load_case
@@ -39,14 +39,12 @@ OUTPUTS = (("flightdyn", "altitude"), ("flightdyn", "euler[2]"), ("flightdyn", "
 
 
 def build_controller(out_dir) -> Path:
-    """out_dir/controller.fmu from altitude_hold.py (pythonfmu's builder; FMU state by its variables)."""
-    path_before = list(sys.path)
-    try:
-        return FmuBuilder.build_FMU(HERE / "altitude_hold.py", dest=Path(out_dir) / f"{CONTROLLER}.fmu",
-                                    canGetAndSetFMUstate=True, canSerializeFMUstate=True)
-    finally:
-        sys.path[:] = path_before  # the builder leaves the script's folder on sys.path
-        sys.modules.pop("altitude_hold", None)  # each instance imports the FMU's own copy
+    """out_dir/controller.fmu of altitude_hold.py, a plain pythonfmu slave, built by sharpfmu's
+    builder so that it gets the Linux loader (C/C++ hosts such as ecos) and the work-around of
+    pythonfmu 0.7.0's release of the entry namespace (docs/fmi.md); the script rides along in
+    resources/ (FMU state by its variables)."""
+    return build_fmu(AltitudeHold, CONTROLLER, out_dir, resources=[HERE / "altitude_hold.py"],
+                     canGetAndSetFMUstate=True, canSerializeFMUstate=True)
 
 
 def connections(case, control="elevator") -> tuple:

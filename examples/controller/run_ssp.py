@@ -4,8 +4,6 @@ of closed_loop.final_line, to compare with our master's and another host's (e.g.
     python examples/controller/run_ssp.py build/loop/closed_loop.ssp --steps 10
 """
 import argparse
-import os
-import sys
 
 from libcosimpy.CosimExecution import CosimExecution
 from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -31,7 +29,3 @@ for unit, name in OUTPUTS:
     refs = {v.name.decode(): v.reference for v in ex.slave_variables(index)}
     values.append(float(observer.last_real_values(index, [refs[name]])[0]))
 print(final_line(args.steps * dt, values))
-# End without tearing libcosim down: its and the embedded Python's exit-time destructors race
-# (as examples/libcosim_ssp.py).
-sys.stdout.flush()
-os._exit(0)

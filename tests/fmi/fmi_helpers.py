@@ -1,9 +1,31 @@
-"""Driving an FMU through fmpy's FMU2Slave in the tests."""
+"""Driving an FMU through fmpy's FMU2Slave in the tests; the ecos command line."""
+from importlib import util
+import os
+from pathlib import Path
+import shutil
+import stat
+import sys
+
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                         fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+
+
+def ecos_command(tmp_path):
+    """(ecos executable, env): the binary of the ecospy wheel with its run bit set, and an
+    environment with nothing Python-specific (libtbb.so.12 from the tbb wheel in sys.prefix/lib)."""
+    spec = util.find_spec("ecospy")
+    if spec is None:
+        pytest.skip("ecospy is not installed (pip install -e '.[test]')")
+    ecos = tmp_path / "bin" / "ecos"
+    ecos.parent.mkdir()
+    shutil.copy(Path(spec.submodule_search_locations[0]) / "binaries" / "ecos", ecos)
+    ecos.chmod(ecos.stat().st_mode | stat.S_IXUSR)
+    env = {"PATH": "/usr/bin:/bin", "HOME": os.environ.get("HOME", str(tmp_path)),
+           "LD_LIBRARY_PATH": str(Path(sys.prefix) / "lib")}
+    return ecos, env
 
 
 def model_data(z):

@@ -2,7 +2,7 @@
 the unit's code bundled and run without sharpfmu installed, a missing dependency named in one
 message without debug logging, a wrong GUID refused, a resource path with non-ASCII characters,
 and a process that instantiates an FMU again and again exits cleanly (pythonfmu 0.7.0 used to
-corrupt the heap there: slave.py _give_back_references)."""
+corrupt the heap there: entry_point.give_back_references)."""
 import json
 from pathlib import Path
 import subprocess

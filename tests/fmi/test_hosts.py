@@ -3,17 +3,14 @@ the ecos command-line simulator, a C++ program with no Python inside, runs the S
 no LD_PRELOAD or PYTHONHOME and gives our master's Jacobi results to 1e-12; libcosim and fmpy
 processes running the SSP all exit 0."""
 import csv
-from importlib import util
-import os
 from pathlib import Path
-import shutil
-import stat
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
+from fmi_helpers import ecos_command
 from sharpfmu.master.build import build_case
 from sharpfmu.master.cosim.ssp import PARAMETER_SET, step_size, write_ssp
 from sharpfmu.master.cosim.system import CoupledSystem
@@ -26,21 +23,6 @@ T_END = 1.0
 @pytest.fixture(scope="module")
 def hale(tmp_path_factory):
     return build_case(ROOT / "cases" / "hale_doublet.toml", tmp_path_factory.mktemp("hale"))
-
-
-def ecos_command(tmp_path):
-    """(ecos executable, env): the binary of the ecospy wheel with its run bit set, and an
-    environment with nothing Python-specific (libtbb.so.12 from the tbb wheel in sys.prefix/lib)."""
-    spec = util.find_spec("ecospy")
-    if spec is None:
-        pytest.skip("ecospy is not installed (pip install -e '.[test]')")
-    ecos = tmp_path / "bin" / "ecos"
-    ecos.parent.mkdir()
-    shutil.copy(Path(spec.submodule_search_locations[0]) / "binaries" / "ecos", ecos)
-    ecos.chmod(ecos.stat().st_mode | stat.S_IXUSR)
-    env = {"PATH": "/usr/bin:/bin", "HOME": os.environ.get("HOME", str(tmp_path)),
-           "LD_LIBRARY_PATH": str(Path(sys.prefix) / "lib")}
-    return ecos, env
 
 
 def rows(path):

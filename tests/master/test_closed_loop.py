@@ -1,6 +1,7 @@
 """Closed loop (issue 11, item 6): the uvlm's density follows flightdyn's altitude, linked port by
 port by the master and in the SSP file; a controller FMU of another tool (examples/controller)
 in the loop of the trimmed HALE, run from one SSP file by libcosim and by our master alike."""
+import csv
 from pathlib import Path
 import subprocess
 import sys
@@ -11,12 +12,14 @@ import pytest
 
 from sharpfmu.flightdyn.atmosphere import isa
 from sharpfmu.master.build import build_case
-from sharpfmu.master.cosim.ssp import SSD
+from sharpfmu.master.cosim.ssp import PARAMETER_SET, SSD, write_ssp
 from sharpfmu.master.cosim.system import CoupledSystem
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests" / "flightdyn"))
+sys.path.insert(0, str(ROOT / "tests" / "fmi"))
 from cases import write_case  # noqa: E402
+from fmi_helpers import ecos_command  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -93,6 +96,29 @@ def test_libcosim_and_the_master_agree_on_the_closed_loop(loop):
     trim = loop.start["flightdyn"]["delta_trim[1]"]
     np.testing.assert_allclose(h["delta_elevator"][1:] - trim, h["delta"][:-1], rtol=0, atol=1e-15)
     assert np.abs(h["delta"]).max() > 1e-4  # the controller acts: the start drifts from the trim
+
+
+def test_the_ecos_command_line_and_the_master_agree_on_the_closed_loop(loop, tmp_path):
+    """The same four FMUs, start values and connections in the ecos command line (a C++ host with
+    no Python: the loader of every FMU, the controller's too, starts the build's Python) and in
+    our master (Jacobi): flightdyn's outputs after 10 steps, from its full-precision results
+    file, equal to 1e-12 (ecos's time in integer nanoseconds against k * dt)."""
+    results = tmp_path / "flightdyn.csv"
+    start = {**loop.start, "flightdyn": {**loop.start["flightdyn"], "results_csv": str(results)}}
+    ssp = write_ssp(tmp_path / "loop.ssp", loop.fmus, loop.dt, start, connections=loop.connections)
+    ecos, env = ecos_command(tmp_path)
+    run = subprocess.run([str(ecos), "simulate", "--path", str(ssp), "--stopTime", repr((STEPS + 0.5) * loop.dt),
+                          "--stepSize", repr(loop.dt), "--noCsv", "--parameterSet", PARAMETER_SET, "-l", "warn"],
+                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
+    with open(results) as f:
+        names = next(csv.reader(f))
+    last = np.loadtxt(results, delimiter=",", skiprows=1)[-1]
+    h = run_master(loop, STEPS)
+    assert last[0] == pytest.approx(STEPS * loop.dt, abs=1e-12)
+    for (unit, name), value in zip(OUTPUTS, h["final"]):
+        if unit == "flightdyn":
+            assert last[names.index(name)] == pytest.approx(value, rel=0, abs=1e-12), name
 
 
 @pytest.mark.slow

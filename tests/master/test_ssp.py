@@ -96,8 +96,6 @@ assert sim.init(parameter_set=parameter_set), EcosLib.get_last_error()
 if steps:
     sim.step(steps)
 print(json.dumps({unit: [sim.get_real(f"{unit}::{n}") for n in wanted] for unit, wanted in names.items()}))
-sys.stdout.flush()
-os._exit(0)  # as for libcosim: no exit-time destructors with the FMUs' embedded Python
 """
 
 
@@ -201,4 +199,4 @@ def test_fmpy_simulate_ssp_runs_the_hale_from_the_declared_starts_as_the_master(
             compared += len(outputs)
     connections = _ssd(hale["ssp"]).iterfind(".//ssd:Connection", NS)
     sources = {(c.get("startElement"), c.get("startConnector")) for c in connections}
-    assert compared == len(sources) == 18 * 54 + 16  # connected outputs: R_a ... Psi_dot, frame, F_a, M_a, commands
+    assert compared == len(sources) == 18 * 54 + 17  # connected outputs: R_a ... Psi_dot, frame, F_a, M_a, commands, rho

@@ -102,8 +102,10 @@ def _documentation(folder: Path, model_name: str, description: str, record: dict
     return doc
 
 
-def build_fmu(slave_class, model_name: str, out_dir, resources=()) -> Path:
-    """Write out_dir/model_name.fmu; `resources` (files or folders) land in its resources/."""
+def build_fmu(slave_class, model_name: str, out_dir, resources=(), **options) -> Path:
+    """Write out_dir/model_name.fmu of ``slave_class`` (a SharpSlave, or any pythonfmu Fmi2Slave);
+    `resources` (files or folders) land in its resources/; ``options``: pythonfmu's capability
+    flags (canGetAndSetFMUstate=True, ...) for a slave that writes no modelDescription of its own."""
     module, source = entry_script(slave_class, model_name)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -124,7 +126,7 @@ def build_fmu(slave_class, model_name: str, out_dir, resources=()) -> Path:
         doc = _documentation(tmp, model_name, slave_class.description or model_name, record, needs)
         path_before = list(sys.path)
         try:
-            fmu = FmuBuilder.build_FMU(script, dest=out_dir / f"{model_name}.fmu", documentation_folder=doc,
+            fmu = FmuBuilder.build_FMU(script, dest=out_dir / f"{model_name}.fmu", documentation_folder=doc, **options,
                                        project_files=[*resources, helper, tmp / entry_point.BUNDLE,
                                                       tmp / entry_point.RECORD, tmp / entry_point.REQUIREMENTS])
         finally:

@@ -60,8 +60,9 @@ def choose_code(resources: Path) -> list:
 
 
 def entry_class(namespace: dict, module: str, name: str, model: str):
-    """The FMU's slave class: a subclass ``model`` of ``module.name`` of the chosen code, with
-    ``model_name`` and ``entry_warnings`` set.
+    """The FMU's slave class: a subclass ``model`` of ``module.name`` (any pythonfmu Fmi2Slave) of
+    the chosen code, with ``model_name`` and ``entry_warnings`` set and an __init__ that gives
+    back what pythonfmu took (``give_back_references``).
 
     At the import of the entry module (``namespace`` its globals) the code is chosen from the
     resources/ beside it and a front module takes the entry module's place (``front_module``);
@@ -77,7 +78,14 @@ def entry_class(namespace: dict, module: str, name: str, model: str):
         raise ModuleNotFoundError(
             f"this FMU needs the Python package {missing.name!r}, which the Python environment of the host "
             f"({sys.prefix}) lacks: pip install -r {resources / REQUIREMENTS}") from None
-    cls = type(model, (base,), {"model_name": model, "entry_warnings": warnings, "__module__": namespace["__name__"]})
+    entry = namespace["__name__"]
+
+    def __init__(self, **kwargs):
+        give_back_references(sys.modules[entry])
+        base.__init__(self, **kwargs)
+
+    cls = type(model, (base,), {"model_name": model, "entry_warnings": warnings, "__module__": entry,
+                                "__init__": __init__})
     front_module(namespace, cls)
     return cls
 
@@ -89,11 +97,22 @@ def front_module(namespace: dict, cls):
     the module's namespace and then releases references to that namespace it never owned (two
     per instantiation, measured). On this one the namespace would be freed while still in use
     (heap corruption, seen at process exit). The front's namespace is referenced by the front
-    and by RESERVE references kept for pythonfmu to take; SharpSlave.__init__ gives back what
-    was taken (slave.py), so the namespace outlives every instance (it is never freed)."""
+    and by RESERVE references kept for pythonfmu to take; every instance gives back what was
+    taken (``give_back_references``), so the namespace outlives every instance (it is never
+    freed)."""
     front = ModuleType(namespace["__name__"], namespace.get("__doc__"))
     front.__file__, front.FRONT_OF, front.MODEL = namespace["__file__"], namespace["__name__"], cls.__name__
     setattr(front, cls.__name__, cls)
     sys.modules[namespace["__name__"]] = front
     for _ in range(RESERVE):
         ctypes.pythonapi.Py_IncRef(ctypes.py_object(vars(front)))
+
+
+def give_back_references(front: ModuleType):
+    """Restore the count of the front's namespace to the front's reference and the RESERVE
+    (run by the slave class's __init__, which pythonfmu calls right after findClass took its
+    references): whatever it lacks now was taken, and is given back."""
+    namespace = vars(front)
+    held = 3 + RESERVE  # by the front module, the reserve, `namespace` and getrefcount's argument
+    for _ in range(held - sys.getrefcount(namespace)):
+        ctypes.pythonapi.Py_IncRef(ctypes.py_object(namespace))

@@ -10,10 +10,8 @@ returned by `initialize()` (``self.library``): FMU states are deep copies of it 
 """
 from abc import abstractmethod
 import copy
-import ctypes
 from pathlib import Path
 import pickle
-import sys
 from types import SimpleNamespace
 from typing import ClassVar
 
@@ -21,24 +19,9 @@ import numpy as np
 from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Status
 
-from .entry_point import RESERVE
 from .model_description import model_description
 from .results import ResultsFile
 from .variables import TYPES, Declaration, Table
-
-def _give_back_references(cls):
-    """Work around pythonfmu 0.7.0: every fmi2Instantiate releases references to the namespace
-    of the entry module that it only borrowed (two, measured). That namespace is a front's
-    (entry_point.front_module): referenced by the front module and by RESERVE references held
-    for pythonfmu to take. Whatever the count lacks of that now was taken, and is given back."""
-    front = sys.modules.get(cls.__module__)
-    if getattr(front, "FRONT_OF", None) != cls.__module__:
-        return  # not instantiated by pythonfmu from an FMU (e.g. the builder, a test)
-    namespace = vars(front)
-    held = 3 + RESERVE  # by the front module, the reserve, `namespace` and getrefcount's argument
-    for _ in range(held - sys.getrefcount(namespace)):
-        ctypes.pythonapi.Py_IncRef(ctypes.py_object(namespace))
-
 
 class SharpSlave(Fmi2Slave):
     """FMI 2.0 co-simulation slave over flat numpy buffers, with whole-state save/restore."""
@@ -51,7 +34,6 @@ class SharpSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        _give_back_references(type(self))
         for warning in self.entry_warnings:
             self.log(warning, Fmi2Status.warning)
         self.modelName = self.model_name or type(self).__name__
