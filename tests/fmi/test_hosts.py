@@ -1,7 +1,8 @@
 """The HALE FMUs (cases/hale_doublet.toml) in other FMI hosts (docs/fmi.md, table of hosts):
 the ecos command-line simulator, a C++ program with no Python inside, runs the SSP to 1 s with
-no LD_PRELOAD or PYTHONHOME and gives our master's Jacobi results to 1e-12; libcosim and fmpy
-processes running the SSP all exit 0."""
+no LD_PRELOAD or PYTHONHOME and gives our master's Jacobi results to 1e-12 (``--noParallel``:
+the same bits as its parallel mode, which aborts at exit now and then, docs/fmi.md); libcosim
+and fmpy processes running the SSP all exit 0."""
 import csv
 from pathlib import Path
 import subprocess
@@ -38,7 +39,7 @@ def test_ecos_command_line_runs_the_hale_ssp_as_our_master(hale, tmp_path):
                     start={u: {"results_csv": str(tmp_path / "ecos" / f"{u}.csv")} for u in UNITS})
     ecos, env = ecos_command(tmp_path)
     run = subprocess.run([str(ecos), "simulate", "--path", str(ssp), "--stopTime", repr(T_END + dt / 2), "--stepSize",
-                          repr(dt), "--noCsv", "--parameterSet", PARAMETER_SET, "-l", "warn"],
+                          repr(dt), "--noCsv", "--noParallel", "--parameterSet", PARAMETER_SET, "-l", "warn"],
                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
     steps = int(round(T_END / dt))

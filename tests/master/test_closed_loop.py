@@ -102,13 +102,14 @@ def test_the_ecos_command_line_and_the_master_agree_on_the_closed_loop(loop, tmp
     """The same four FMUs, start values and connections in the ecos command line (a C++ host with
     no Python: the loader of every FMU, the controller's too, starts the build's Python) and in
     our master (Jacobi): flightdyn's outputs after 10 steps, from its full-precision results
-    file, equal to 1e-12 (ecos's time in integer nanoseconds against k * dt)."""
+    file, equal to 1e-12 (ecos's time in integer nanoseconds against k * dt). ``--noParallel``:
+    in ecos's parallel mode this run aborts at exit now and then (docs/fmi.md, known limits)."""
     results = tmp_path / "flightdyn.csv"
     start = {**loop.start, "flightdyn": {**loop.start["flightdyn"], "results_csv": str(results)}}
     ssp = write_ssp(tmp_path / "loop.ssp", loop.fmus, loop.dt, start, connections=loop.connections)
     ecos, env = ecos_command(tmp_path)
     run = subprocess.run([str(ecos), "simulate", "--path", str(ssp), "--stopTime", repr((STEPS + 0.5) * loop.dt),
-                          "--stepSize", repr(loop.dt), "--noCsv", "--parameterSet", PARAMETER_SET, "-l", "warn"],
+                          "--stepSize", repr(loop.dt), "--noCsv", "--noParallel", "--parameterSet", PARAMETER_SET, "-l", "warn"],
                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, (run.stdout + run.stderr)[-3000:]
     with open(results) as f:

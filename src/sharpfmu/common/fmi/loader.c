@@ -24,7 +24,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <unistd.h>
 #include <wchar.h>
 
 #include "fmi2Functions.h"
@@ -170,6 +173,22 @@ static int run_init_lines(void) {
     return status;
 }
 
+/* Every FMU has its own copy of this loader (and of `lock`), and hosts such as ecos instantiate
+   FMUs from several threads at once: the start of Python is serialised across the copies by an
+   flock on the loader configuration's libpython (flock locks conflict between open files of
+   one process too). Returns the locked descriptor, or -1 (nothing to lock: a Python host). */
+static int lock_python_start(void) {
+    char libpython[4096];
+    if (dlsym(RTLD_DEFAULT, "Py_IsInitialized") != NULL) return -1;
+    config("libpython", libpython, sizeof libpython);
+    int fd = libpython[0] ? open(libpython, O_RDONLY | O_CLOEXEC) : -1;
+    if (fd >= 0 && flock(fd, LOCK_EX) != 0) {
+        close(fd);
+        return -1;
+    }
+    return fd;
+}
+
 /* A running Python interpreter whose API symbols are global: the host's, else the recorded
    libpython started here. Returns an error message or NULL. */
 static const char *ensure_python(char *detail, size_t size) {
@@ -258,7 +277,9 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
         return NULL;
     }
     pthread_mutex_lock(&lock);
+    int process_lock = -1;
     if (find_loader_dir() != 0) error = "cannot locate the loader's own file (dladdr)";
+    if (error == NULL) process_lock = lock_python_start();
     if (error == NULL) {
         config("guid", expected, sizeof expected);
         if (guid == NULL || strcmp(guid, expected) != 0) {
@@ -269,6 +290,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     }
     if (error == NULL) error = ensure_python(detail, sizeof detail);
     if (error == NULL) error = load_impl(detail, sizeof detail);
+    if (process_lock >= 0) close(process_lock);  /* releases the flock */
     pthread_mutex_unlock(&lock);
     if (error) {
         sayf(functions, name, fmi2Error, "fmi2Instantiate: %s", error);
