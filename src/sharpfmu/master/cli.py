@@ -21,9 +21,9 @@ class UsageError(ValueError):
     """A bad option (exit status 2)."""
 
 
-def _build(args):
+def _build(args, case):
     from sharpfmu.master.build import build_case
-    for unit, path in build_case(args.case, args.out, tip=args.tip).items():
+    for unit, path in build_case(case, args.out, tip=args.tip).items():
         print(f"{unit}: {path}")
 
 
@@ -40,9 +40,9 @@ def _folder(args):
     return args.out or f"results/{Path(args.case).stem}"
 
 
-def _run(args):
+def _run(args, case):
     from sharpfmu.master.run import run_case
-    result = run_case(args.case, _folder(args), sigma=args.sigma, tip=args.tip,
+    result = run_case(case, _folder(args), sigma=args.sigma, tip=args.tip,
                       t_end=args.t_end, quiet=args.quiet, plots=not args.no_plots, workers=args.workers,
                       scheduler=args.scheduler, fmu_log_level=args.fmu_log_level, resume=args.resume)
     for label, path in result.files.items():
@@ -79,18 +79,16 @@ def _resume_argument(p):
                    "already in its table in the results folder and appends the others")
 
 
-def _simulate(args):
+def _simulate(args, case):
     import json
-    from sharpfmu.master.case import load_case
     from sharpfmu.master.studies.simulate import redone_summary, simulate, start_trim
     trim = json.loads(Path(args.trim).read_text()) if args.trim else None
     sigma = args.sigma if args.sigma is not None else (trim or {}).get("sigma")
-    case = load_case(args.case)
     if trim is None:
         trim = start_trim(case, sigma, args.start)
     start = {"beam": {"sigma": sigma}} if sigma is not None else None
     redo = case.study.simulate  # the case's redo_strong, load_jump unless given
-    result = simulate(args.case, _folder(args), fmu_dir=args.fmus,
+    result = simulate(case, _folder(args), fmu_dir=args.fmus, tip=args.tip,
                       scheme=args.scheme, dt=args.dt, t_end=args.t_end, trim=trim, start=start,
                       predictor=not args.no_predictor, tol=args.tol, max_passes=args.max_passes,
                       vtk_every=args.vtk_every, plots_on=not args.no_plots, quiet=args.quiet,
@@ -111,7 +109,10 @@ def _simulate_arguments(p):
     p.add_argument("--out", default=None, help="results folder (created if missing; default results/CASE)")
     p.add_argument("--fmus", default=None, help="folder of the built FMUs, reused or built (default OUT/fmus)")
     p.add_argument("--scheme", default=SimulateSettings.scheme, choices=SCHEME_NAMES, help="coupling scheme")
-    p.add_argument("--dt", type=float, default=None, help="communication (= Newmark) step [s] (default: the case's)")
+    p.add_argument("--dt", type=float, default=None, help="communication (= Newmark) step [s] (default: the case's); "
+                   "the FMUs are built with it")
+    p.add_argument("--tip", default=None, help="node reference whose position the beam FMU outputs as R_tip "
+                   "(default: the node of the first load, else the last node)")
     p.add_argument("--t-end", type=float, default=None, help="end time [s] (default: the case's)")
     p.add_argument("--trim", default=None, help="JSON file of a trim (sharpfmu trim --out): alpha, delta_NAME, thrust, "
                    "the deformed state R_a, Psi and its sigma (unless --sigma)")
@@ -136,13 +137,11 @@ def _simulate_arguments(p):
     _fmu_log_argument(p)
 
 
-def _trim(args):
+def _trim(args, case):
     import json
     import numpy as np
-    from sharpfmu.master.case import load_case
     from sharpfmu.master.analyses.trim import TrimError, TrimProblem, trim
     from sharpfmu.master.studies.context import RunError
-    case = load_case(args.case)
     try:
         res = trim(TrimProblem(case, args.sigma, case.study.trim, case.study.static_aeroelastic), args.linear)
     except TrimError as e:
@@ -168,13 +167,12 @@ def _trim_arguments(p):
                    "R_a, Psi, sigma (what sharpfmu simulate --trim starts from)")
 
 
-def _flutter(args):
-    from sharpfmu.master.case import load_case
+def _flutter(args, case):
     from sharpfmu.master.run import run_case
     from sharpfmu.master.studies.context import RunError
-    if load_case(args.case).study.flutter is None:
+    if case.study.flutter is None:
         raise RunError(f"{args.case}: no [study.flutter] table (docs/case-file.md)")
-    result = run_case(args.case, _folder(args), sigma=args.sigma, quiet=args.quiet, plots=not args.no_plots,
+    result = run_case(case, _folder(args), sigma=args.sigma, quiet=args.quiet, plots=not args.no_plots,
                       workers=args.workers, scheduler=args.scheduler, kinds=("flutter",), resume=args.resume)
     for label, path in result.files.items():
         print(f"{label}: {path}")
@@ -197,13 +195,12 @@ def _flutter_arguments(p):
 AERO_KINDS = ("aero_steady", "aero_unsteady")  # the aero-only study kinds (sharpfmu.master.case.aero_studies)
 
 
-def _aero(args):
-    from sharpfmu.master.case import load_case
+def _aero(args, case):
     from sharpfmu.master.run import run_case
-    study = load_case(args.case).study
+    study = case.study
     kinds = tuple(k for k in study.run if k in AERO_KINDS) or (
         ("aero_steady",) + (("aero_unsteady",) if study.aero_unsteady else ()))
-    result = run_case(args.case, _folder(args), t_end=args.t_end, quiet=args.quiet, plots=not args.no_plots,
+    result = run_case(case, _folder(args), t_end=args.t_end, quiet=args.quiet, plots=not args.no_plots,
                       kinds=kinds, fmu_log_level=args.fmu_log_level)
     for label, path in result.files.items():
         print(f"{label}: {path}")
@@ -219,7 +216,7 @@ def _aero_arguments(p):
     _fmu_log_argument(p)
 
 
-# verb -> (help, add arguments, run)
+# verb -> (help, add arguments, run(args, case))
 COMMANDS = {
     "build": ("build the FMUs of a case (beam, uvlm, flightdyn) and its SSP file", _build_arguments, _build),
     "run": ("run the studies of a case (its [study] run list); results and plots to a folder",
@@ -256,21 +253,23 @@ def parser():
     return p
 
 
-def _check(args):
-    """UsageError for a bad option: each by the validator of the case key it stands for, the
-    node reference ``--tip`` against the case; before anything is run or written."""
+def _checked_case(args):
+    """The case of the command, read once; UsageError for a bad option: each by the validator of
+    the case key it stands for, the node reference ``--tip`` against the case; before anything
+    is run or written. A bad case file is its own CaseError."""
     from sharpfmu.master.case import CaseError, load_case
     from sharpfmu.master.case.options import check_options
     try:
         check_options(flag=True, **vars(args))
     except CaseError as e:
         raise UsageError(str(e)) from None
+    case = load_case(args.case)
     if getattr(args, "tip", None) is not None:
-        case = load_case(args.case)  # a bad case file: its own error
         try:
             case.structure.node(args.tip, key="--tip")
         except CaseError as e:
             raise UsageError(str(e)) from None
+    return case
 
 
 def main(argv=None):
@@ -282,8 +281,7 @@ def main(argv=None):
         from sharpfmu.master.case import CaseError
         from sharpfmu.master.studies.context import RunError
         try:
-            _check(args)
-            args.run(args)
+            args.run(args, _checked_case(args))
         except UsageError as e:
             print(f"sharpfmu {args.command}: error: {e}", file=sys.stderr)
             return 2

@@ -1,6 +1,6 @@
 """``sharpfmu run``: the studies of a case's ``study.run`` list, in order, results to a folder.
 
-``run_case(path, out)`` loads the case and runs each study kind through ``STUDIES``, each
+``run_case(case, out)`` runs each study kind through ``STUDIES``, each
 ``run(context, ...)`` returning its frozen result; a later study is handed the earlier results
 it starts from explicitly: the static state (of a static or static_aeroelastic study) for modal
 ``about = "static"`` and for the dynamics of a clamped case (``FROM_STATIC``).
@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from sharpfmu.master import interrupt
-from sharpfmu.master.case import load_case
+from sharpfmu.master.case import Case, load_case
 from sharpfmu.master.case.options import check_options
 from sharpfmu.master.settings import tip_node
 from sharpfmu.master.studies import (aero_steady, aero_unsteady, dynamic, flutter, modal, simulate, static,
@@ -39,9 +39,10 @@ class RunResult:
         return {label: path for result in self.results.values() for label, path in result.files.items()}
 
 
-def run_case(path, out, sigma=None, tip=None, t_end=None, quiet=True, plots=True, workers=None, scheduler=None,
+def run_case(case, out, sigma=None, tip=None, t_end=None, quiet=True, plots=True, workers=None, scheduler=None,
              kinds=None, fmu_log_level="warning", resume=False) -> RunResult:
-    """Run the study of the case file ``path``; results, plots in folder ``out`` (created).
+    """Run the study of ``case`` (a Case or the path of its file); results, plots in folder ``out``
+    (created).
 
     ``sigma``: stiffness scale (default: the case's); ``tip``: node reference for R_tip
     (sharpfmu.master.settings.tip_node); ``t_end`` [s]: overrides study.dynamic.t_end; ``quiet``:
@@ -54,10 +55,10 @@ def run_case(path, out, sigma=None, tip=None, t_end=None, quiet=True, plots=True
     sharpfmu.master.interrupt: its ``where`` names the study).
     """
     check_options(sigma=sigma, t_end=t_end, workers=workers, scheduler=scheduler)
-    case = load_case(path)
+    case = case if isinstance(case, Case) else load_case(case)
     kinds = case.study.run if kinds is None else tuple(kinds)
     if not kinds:
-        raise RunError(f"{path}: study.run is empty, nothing to run")
+        raise RunError(f"{case.path or case.name}: study.run is empty, nothing to run")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     options = RunOptions(sigma=sigma, tip=tip_node(case, tip), t_end=t_end, quiet=quiet, plots=plots,

@@ -50,7 +50,10 @@ class SimulateSettings:
 
 def tip_node(case, tip=None) -> int:
     """Node recorded as R_tip (the beam FMU's output, the studies' tip): ``tip`` (a node
-    reference of the case), else the node of the case's first load, else the last node."""
+    reference of the case, or a node index already resolved), else the node of the case's
+    first load, else the last node."""
+    if isinstance(tip, (int, np.integer)):
+        return int(tip) % case.structure.n_nodes
     if tip is not None:
         return case.node(tip)
     return case.loads[0].node if case.loads else case.structure.n_nodes - 1

@@ -64,6 +64,12 @@ def bundled_packages(slave_class) -> list:
     return sorted({"common", *own})
 
 
+def source_digests(slave_class) -> dict:
+    """The digests (entry_point.code_digests) of the code an FMU of ``slave_class`` bundles, as
+    its sharpfmu.json records them: what a rebuild compares."""
+    return entry_point.code_digests(_PACKAGE, bundled_packages(slave_class))
+
+
 def requirements() -> list:
     """The run-time requirements of an FMU: sharpfmu's own dependencies that the bundled code
     imports (pythonfmu's Python part is inside every FMU; fmpy, matplotlib, tqdm are the master's)."""

@@ -26,8 +26,8 @@ from tqdm import tqdm
 from sharpfmu.common.vtk import Series
 from sharpfmu.master.analyses.trim import TrimError, TrimProblem, trim
 from sharpfmu.master import interrupt
-from sharpfmu.master.build import NEEDS, build_case, communication_step, stop_time
-from sharpfmu.master.case import load_case
+from sharpfmu.master.build import build_case, communication_step, stop_time
+from sharpfmu.master.case import Case, load_case
 from sharpfmu.master.case.options import check_options
 from sharpfmu.master.cosim import UnitFailed
 from sharpfmu.master.cosim.schemes import StepReport
@@ -43,18 +43,11 @@ from sharpfmu.master.studies.context import RunError
 LOG = logging.getLogger(__name__)
 
 
-def fmu_paths(case_path, fmu_dir, rebuild=False) -> dict:
-    """{unit: path} of the case's FMUs in ``fmu_dir``: reused when every one is there and newer
-    than the case file, else (or with ``rebuild``) built there by ``sharpfmu.master.build``."""
-    fmu_dir, case_path = Path(fmu_dir), Path(case_path)
-    found = {u: fmu_dir / f"{u}.fmu" for u in UNIT_ORDER if (fmu_dir / f"{u}.fmu").exists()}
-    case = load_case(case_path)
-    needed = {u for u in UNIT_ORDER if NEEDS[u](case)}
-    fresh = found and all(p.stat().st_mtime >= case_path.stat().st_mtime for p in found.values())
-    if rebuild or not fresh or set(found) != needed:
-        built = build_case(case_path, fmu_dir)
-        return {u: built[u] for u in UNIT_ORDER if u in built}
-    return found
+def fmu_paths(case, fmu_dir, dt, tip=None) -> dict:
+    """{unit: path} of the FMUs of ``case`` at communication step ``dt`` and tip node ``tip`` in
+    ``fmu_dir``: those built there from the same reused, the others built (sharpfmu.master.build)."""
+    built = build_case(case, fmu_dir, tip=tip, dt=dt, reuse=True)
+    return {u: built[u] for u in UNIT_ORDER if u in built}
 
 
 @dataclass(frozen=True)
@@ -83,14 +76,16 @@ def _time_grid(case, dt, t_end):
     return dt, int(np.ceil(t_end / dt - 1e-9))
 
 
-def simulate(case_path, out, fmu_dir=None, scheme=SimulateSettings.scheme, dt=None, t_end=None, trim=None, start=None,
+def simulate(case, out, fmu_dir=None, scheme=SimulateSettings.scheme, dt=None, t_end=None, trim=None, start=None,
              predictor=SimulateSettings.predictor, tol=SimulateSettings.tolerance,
              max_passes=SimulateSettings.max_passes, vtk_every=SimulateSettings.vtk_every, plots_on=True, quiet=True,
-             fmu_log_level="warning", redo_strong=SimulateSettings.redo_strong, load_jump=SimulateSettings.load_jump):
-    """Run the case's FMUs coupled from t = 0 to ``t_end`` in steps of ``dt``; results in ``out``
-    (defaults: sharpfmu.master.settings.SimulateSettings).
+             fmu_log_level="warning", redo_strong=SimulateSettings.redo_strong, load_jump=SimulateSettings.load_jump,
+             tip=None):
+    """Run the FMUs of ``case`` (a Case or the path of its file) coupled from t = 0 to ``t_end`` in
+    steps of ``dt``; results in ``out`` (defaults: sharpfmu.master.settings.SimulateSettings).
 
-    ``fmu_dir``: where the FMUs are (reused) or built (default ``out``/fmus); ``trim``: a trim
+    ``fmu_dir``: where the FMUs are reused (built from the same case, dt and ``tip``: the beam's
+    R_tip node, sharpfmu.master.settings.tip_node) or built (default ``out``/fmus); ``trim``: a trim
     (TrimResult, or a dict {alpha, delta_NAME, thrust[, R_a, Psi]}) to start from (start_values;
     run the beam at the trim's sigma through ``start``); ``start`` {unit: {name: value}};
     ``vtk_every``: ParaView files of the beam (written here) and of the lattice and wake
@@ -102,12 +97,12 @@ def simulate(case_path, out, fmu_dir=None, scheme=SimulateSettings.scheme, dt=No
     (sharpfmu.master.interrupt: between steps); the rows so far are kept, the plot drawn.
     """
     check_options(dt=dt, t_end=t_end, tol=tol, max_passes=max_passes, vtk_every=vtk_every, load_jump=load_jump)
-    case = load_case(case_path)
+    case = case if isinstance(case, Case) else load_case(case)
     dt, n_steps = _time_grid(case, dt, t_end)
     _check_trim_wake(trim, dt)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    fmus = fmu_paths(case_path, fmu_dir or out / "fmus")
+    fmus = fmu_paths(case, fmu_dir or out / "fmus", dt, tip)
     files, passes, redone, t = {}, [], [], 0.0
     values = start_values(case, fmus, trim, start)
     if vtk_every:
@@ -229,11 +224,11 @@ def run(context) -> SimulationResult:
     """``[study.simulate]`` settings; results and plots in the run's folder (files labelled simulate_*)."""
     s, options = context.case.study.simulate, context.options
     start = {"beam": {"sigma": options.sigma}} if options.sigma is not None else None
-    result = simulate(context.case.path, context.out, scheme=s.scheme, dt=s.dt, t_end=options.t_end or s.t_end,
+    result = simulate(context.case, context.out, scheme=s.scheme, dt=s.dt, t_end=options.t_end or s.t_end,
                       trim=start_trim(context.case, options.sigma), start=start, predictor=s.predictor,
                       tol=s.tolerance, max_passes=s.max_passes, vtk_every=s.vtk_every, plots_on=options.plots,
                       quiet=options.quiet, fmu_log_level=options.fmu_log_level, redo_strong=s.redo_strong,
-                      load_jump=s.load_jump)
+                      load_jump=s.load_jump, tip=options.tip)
     result = replace(result, files={f"simulate_{k}": p for k, p in result.files.items()})
     print(f"simulate: {result.n_steps} steps ({s.scheme}) to t = {result.t:.6g} s in {result.wall_time:.2f} s; "
           f"{redone_summary(list(result.redone))}; history in {result.files['simulate_csv']}")
