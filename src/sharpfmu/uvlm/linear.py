@@ -302,6 +302,8 @@ def _check_settings(params, dt):
     if params.gusts:
         raise ValueError("params.gust must be None (and params.turbulence): the linear UVLM takes the gust "
                          "as its input u_g_G")
+    if params.symmetry:
+        raise ValueError("params.symmetry: the linear UVLM has no half model (its wake influences carry no images)")
 
 
 class LinearUVLM:

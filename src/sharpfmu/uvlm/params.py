@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sharpfmu.common.validation import finite_array, finite_number
+from sharpfmu.uvlm.symmetry import check_params as check_symmetry
 
 LOAD_FORMS = ("kutta_joukowski", "pressure")  # UVLMParams.load_form
 CONTROL_KINDS = ("flap", "all_moving")  # Surface.control_kind
@@ -149,6 +150,9 @@ class UVLMParams:
     gust        : Gust or None
     turbulence  : Turbulence or None (continuous turbulence, added to the gust)
     ref_point_a : (3,) m  moment reference of CM (the total moments are about the a origin)
+    symmetry    : a half model: the surfaces lie in y_a >= 0 and the plane y = 0 mirrors them
+                  (uvlm.symmetry); resultants and coefficients are the whole vehicle's, ref_area the
+                  whole surface's (surface and image)
     """
     surfaces: tuple
     R0_a: np.ndarray
@@ -166,6 +170,7 @@ class UVLMParams:
     gust: Gust = None
     turbulence: Turbulence = None
     ref_point_a: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    symmetry: bool = False
 
     @property
     def n_nodes(self):
@@ -240,6 +245,8 @@ class UVLMParams:
             finite_array("gust direction_G", self.gust.direction_G, (3,))
         if self.turbulence is not None:
             self.turbulence.validate()
+        if self.symmetry:
+            check_symmetry(self)
 
 
 @dataclass(frozen=True)

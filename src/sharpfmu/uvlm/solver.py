@@ -34,6 +34,7 @@ from sharpfmu.uvlm.lattice import (check_geometry, collocation_points, interpola
 from sharpfmu.uvlm.loads import bound_segments, kutta_joukowski_forces, panel_forces, panel_frames, panel_share
 from sharpfmu.uvlm.mapping import line_loads_to_nodes, panel_loads_to_nodes
 from sharpfmu.uvlm.params import UVLMOutputs
+from sharpfmu.uvlm.symmetry import mirror_of
 from sharpfmu.uvlm.wake import Wake
 
 # The panel systems are small (10^2..10^3 unknowns): one BLAS thread is fastest, and BLAS
@@ -96,11 +97,12 @@ class UVLM:
     def __init__(self, params, inputs0, t0=0.0):
         params.validate()
         self.params = params
+        self._mirror = mirror_of(params)
         sizes = [s.M * s.N for s in params.surfaces]
         self._offsets = np.concatenate([[0], np.cumsum(sizes)])
         self._lu_key = None
         self._lu = None
-        inputs0 = inputs0.validated(params)
+        inputs0 = self._validated(inputs0)
         geometry = self._geometry(inputs0)
         wakes = [Wake.empty(int(params.wake_rows), g.ring_G[-1]) for g in geometry]
         n = self._offsets[-1]
@@ -117,6 +119,12 @@ class UVLM:
         the following steps are bit-identical to those after the save."""
         self.state, self._lu_key, self._lu = copy.deepcopy(saved)
 
+    def _validated(self, inputs):
+        """UVLMInputs.validated, and in a half model the symmetric motion (symmetry.Mirror.check_inputs)."""
+        inputs = inputs.validated(self.params)
+        self._mirror.check_inputs(inputs)
+        return inputs
+
     # -- geometry -----------------------------------------------------------------
     def _geometry(self, inputs):
         geometry = [surface_geometry(s, inputs, self.params.R0_a) for s in self.params.surfaces]
@@ -130,17 +138,19 @@ class UVLM:
                 for s, a, b in zip(self.params.surfaces, self._offsets[:-1], self._offsets[1:])]
 
     def _bound_segments(self, geometry, Gamma_b):
+        """Bound segments (A, B, Gamma) in G, with their images in a half model."""
         parts = []
         for g, G in zip(geometry, self._split(Gamma_b)):
             parts.extend(kernels.grid_segments(g.ring_G, G))
-        return kernels.concat_segments(parts)
+        return self._mirror.with_images(*kernels.concat_segments(parts))
 
     def _wake_segments(self, wakes):
+        """Wake segments (A, B, Gamma) in G, with their images in a half model."""
         parts = []
         for w in wakes:
             if w.n_rows:
                 parts.extend(kernels.grid_segments(w.active_corners, w.active_Gamma))
-        return kernels.concat_segments(parts)
+        return self._mirror.with_images(*kernels.concat_segments(parts))
 
     def _lu_factors(self, geometry):
         """LU of A_b (Eq. 2) from the a-frame lattice, cached while it is unchanged."""
@@ -154,7 +164,8 @@ class UVLM:
         return self._lu
 
     def bound_influence_matrix(self, geometry):
-        """A_b of Eq. (2), (n_panels, n_panels), from the a-frame lattice of one SurfaceGeometry per surface."""
+        """A_b of Eq. (2), (n_panels, n_panels), from the a-frame lattice of one SurfaceGeometry per surface
+        (with the rings' images in a half model)."""
         P, n, A, B, col = [], [], [], [], []
         for g, off in zip(geometry, self._offsets[:-1]):
             normals, _ = panel_normals_and_areas(g.X_a)
@@ -162,8 +173,8 @@ class UVLM:
             n.append(normals.reshape(-1, 3))
             a, b, ring = kernels.ring_segments(g.ring_a)
             A.append(a), B.append(b), col.append(ring + off)
-        return kernels.normal_influence_matrix(np.concatenate(P), np.concatenate(n), np.concatenate(A),
-                                               np.concatenate(B), np.concatenate(col),
+        A, B, col = self._mirror.with_images(np.concatenate(A), np.concatenate(B), np.concatenate(col))
+        return kernels.normal_influence_matrix(np.concatenate(P), np.concatenate(n), A, B, col,
                                                self._offsets[-1], self.params.core_radius)
 
     # -- velocities ---------------------------------------------------------------
@@ -206,7 +217,7 @@ class UVLM:
         """Advance the state from t to t + dt; inputs describe the structure at t + dt."""
         if not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be positive and finite, got {dt}")
-        inputs = inputs.validated(self.params)
+        inputs = self._validated(inputs)
         u_G = self.params.u_inf_G + inputs.v_gust_G
         old = self.state
         geometry_new = self._geometry(inputs)
@@ -257,11 +268,11 @@ class UVLM:
         fixes the number of relaxations instead (0: the straight wake). Replaces the state
         (Gamma_b_dot = 0) and returns the outputs.
         """
-        inputs = inputs.validated(self.params)
+        inputs = self._validated(inputs)
         p = self.params
         u_G = p.u_inf_G + inputs.v_gust_G
         geometry = self._geometry(inputs)
-        size = max(np.ptp(g.X_G.reshape(-1, 3), axis=0).max() for g in geometry)
+        size = max(np.ptp(self._mirror.with_image_points(g.X_G.reshape(-1, 3)), axis=0).max() for g in geometry)
         te = [g.ring_G[-1] for g in geometry]
         V_te = [u_G + gust_velocity_G(p.gusts, x, 0.0, p.u_inf_G) - g.X_dot_G[-1]
                 for x, g in zip(te, geometry)]
@@ -306,7 +317,7 @@ class UVLM:
         m^2/s, wake corners X_w_G (n_wake_corners, 3) m, G (every wake's wake_rows + 1 lines of
         N + 1 corners, surfaces concatenated); every wake strip carries its trailing-edge
         circulation. The state and outputs of ``solve_steady`` on the same inputs come back bit for bit."""
-        inputs = inputs.validated(self.params)
+        inputs = self._validated(inputs)
         geometry = self._geometry(inputs)
         Gamma_b = finite_array("Gamma_b", Gamma_b, (self._offsets[-1],))
         wakes = [Wake.empty(int(self.params.wake_rows), g.ring_G[-1]) for g in geometry]
@@ -343,9 +354,8 @@ class UVLM:
             A += [a, wa]
             B += [b, wb]
             col += [ring + off, te_panel]
-        matrix = kernels.normal_influence_matrix(P, n, np.concatenate(A), np.concatenate(B),
-                                                 np.concatenate(col), self._offsets[-1],
-                                                 self.params.core_radius)
+        A, B, col = self._mirror.with_images(np.concatenate(A), np.concatenate(B), np.concatenate(col))
+        matrix = kernels.normal_influence_matrix(P, n, A, B, col, self._offsets[-1], self.params.core_radius)
         with _BLAS.limit(limits=1, user_api="blas"):
             state.Gamma_b = np.linalg.solve(matrix, -np.sum(n * V_kin, axis=-1))
         for w, G in zip(state.wakes, self._split(state.Gamma_b)):
@@ -355,7 +365,7 @@ class UVLM:
         """Loads (params.load_form; Eqs. 7-9 or Kutta-Joukowski, 35-36) at the density inputs.rho and
         coefficients from the solved state (wind axes and dynamic pressure of the undisturbed
         relative flow u_inf_G - C^{Ga} v_a: the gusts, prescribed and uniform, are disturbances of it)."""
-        p = self.params
+        p, mirror = self.params, self._mirror
         C_Ga = quat_to_rotation(inputs.quat)
         F_nodes = np.zeros((p.n_nodes, 3))
         M_nodes = np.zeros((p.n_nodes, 3))
@@ -374,20 +384,23 @@ class UVLM:
                 F_a = F_G @ C_Ga
                 to_nodes(s.node_indices, x_a, F_a, inputs.R_a, F_nodes, M_nodes)
                 F_s += F_G.reshape(-1, 3).sum(axis=0)
-                M_s += C_Ga @ np.cross(x_a - p.ref_point_a, F_a).reshape(-1, 3).sum(axis=0)
+                M_s += np.cross(x_a - p.ref_point_a, F_a).reshape(-1, 3).sum(axis=0)
             F_panels.append(panel_share(*(part[0] for part in parts)).reshape(-1, 3))
-            S_ref = s.ref_area or panel_normals_and_areas(g_new.X_a)[1].sum()
-            c_ref = s.ref_chord or S_ref / np.linalg.norm(g_new.X_a[0, -1] - g_new.X_a[0, 0])
+            F_s_a, M_s_a = mirror.whole(F_s @ C_Ga, M_s)
+            F_s, M_s = C_Ga @ F_s_a, C_Ga @ M_s_a
+            S_ref = s.ref_area or mirror.sides * panel_normals_and_areas(g_new.X_a)[1].sum()
+            span = mirror.sides * np.linalg.norm(g_new.X_a[0, -1] - g_new.X_a[0, 0])
+            c_ref = s.ref_chord or S_ref / span
             qS = 0.5 * inputs.rho * speed ** 2 * S_ref if speed > 0 else np.inf
             coeffs.append((F_s @ e_L / qS, F_s @ e_D / qS, F_s @ e_Y / qS, M_s @ C_Ga[:, 1] / (qS * c_ref)))
-        F_total_a = F_nodes.sum(axis=0)
-        M_total_a = M_nodes.sum(axis=0) + np.cross(inputs.R_a, F_nodes).sum(axis=0)
+        F_total_a, M_total_a = mirror.whole(F_nodes.sum(axis=0),
+                                            M_nodes.sum(axis=0) + np.cross(inputs.R_a, F_nodes).sum(axis=0))
         CL, CDi, CY, CM = (np.array(c) for c in zip(*coeffs))
         return UVLMOutputs(F_a=F_nodes, M_a=M_nodes, F_total_a=F_total_a, M_total_a=M_total_a,
                            F_total_G=C_Ga @ F_total_a, M_total_G=C_Ga @ M_total_a,
                            CL=CL, CDi=CDi, CY=CY, CM=CM, F_panel_G=np.concatenate(F_panels),
                            Gamma_b=state.Gamma_b.copy(),
-                           Gamma_w_total=float(sum(w.active_Gamma.sum() for w in state.wakes)))
+                           Gamma_w_total=mirror.sides * float(sum(w.active_Gamma.sum() for w in state.wakes)))
 
     def _pressure_loads(self, state, geometry, inputs, velocities):
         """Per surface [(F_G (M, N, 3), x_a, panel_loads_to_nodes)]: Eqs. 7-9 on the lattice ``geometry``,
@@ -440,6 +453,7 @@ class UVLM:
             k += s.M * (2 * s.N + 1)
             F_span, F_chord = kutta_joukowski_forces(inputs.rho, *g.normal_area_G, dl_span, dl_chord, G, Gd,
                                                      V_span, V_chord)
+            self._mirror.clear_plane_segments(g_new.ring_a, F_chord)
             x_span, _, x_chord, _ = bound_segments(g_new.ring_a)
             out.append([(F_span, x_span, panel_loads_to_nodes), (F_chord, x_chord, line_loads_to_nodes)])
         return out

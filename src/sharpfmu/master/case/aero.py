@@ -21,7 +21,8 @@ class Aero:
     (the UVLM FMU starts from the steady solution) and ``dt`` [s], the aero step: the
     steady-wake panel step, and the communication step of a case without a [study] dt
     (sharpfmu.master.build.communication_step; None: chordwise panel length / V_inf), and the
-    UVLM's ``load_form`` (sharpfmu.uvlm.loads: 'kutta_joukowski' or 'pressure')."""
+    UVLM's ``load_form`` (sharpfmu.uvlm.loads: 'kutta_joukowski' or 'pressure'), ``symmetry``: a half
+    model mirrored in the plane y_a = 0 (sharpfmu.uvlm.symmetry; checked by master.case.symmetry)."""
     V_inf: float
     rho: float = 1.225
     alpha: float = 0.0
@@ -36,6 +37,7 @@ class Aero:
     turbulence: Turbulence | None = None
     dt: float | None = None
     load_form: str = "kutta_joukowski"
+    symmetry: bool = False
 
     def uvlm_params(self, surfaces, R0_a):
         """sharpfmu.uvlm UVLMParams of these surfaces on beam nodes R0_a (n_nodes, 3) [m]."""
@@ -43,7 +45,7 @@ class Aero:
                           beta=self.beta, wake_rows=self.wake_rows, steady_wake=self.steady_wake,
                           free_wake=self.free_wake,
                           core_radius=self.core_radius, epsilon=self.epsilon, gust=self.gust,
-                          turbulence=self.turbulence, load_form=self.load_form)
+                          turbulence=self.turbulence, load_form=self.load_form, symmetry=self.symmetry)
 
     def step_size(self, surfaces):
         """``dt``, or the smallest mean chordwise panel length over V_inf (wake panel = bound panel)."""
@@ -145,7 +147,8 @@ def parse_aero(root, surfaces, R0_a=None):
                 steady_start=t.boolean("steady_start", False),
                 gust=parse_gust(t.table("gust")) if t.has("gust") else None,
                 dt=t.real("dt", positive=True, unit="s") if t.has("dt") else None,
-                load_form=t.string("load_form", "kutta_joukowski", choices=LOAD_FORMS))
+                load_form=t.string("load_form", "kutta_joukowski", choices=LOAD_FORMS),
+                symmetry=t.boolean("symmetry", False))
     if t.has("turbulence"):
         if not surfaces:
             raise t.error("turbulence", "needs [[surfaces]] (the field is laid across the lattice)")

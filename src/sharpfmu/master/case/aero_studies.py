@@ -32,14 +32,16 @@ class AeroReference:
         point = t.array("moment_point", (3,), list(cls.moment_point))
         return cls(**lengths, moment_point=tuple(float(x) for x in point))
 
-    def resolved(self, surfaces, R0_a):
+    def resolved(self, surfaces, R0_a, symmetry=False):
         """(S_ref, c_ref, b_ref) with the defaults of the first surface (the main wing) on the
         reference nodes R0_a: its ``ref_area`` else its panel area, its extent along y_a, its
-        ``ref_chord`` else S_ref / b_ref (the mean geometric chord)."""
+        ``ref_chord`` else S_ref / b_ref (the mean geometric chord); of the surface and its image
+        in a half model (``symmetry``)."""
         s = surfaces[0]
         X_a = (R0_a[s.node_indices][:, None] + s.xi_a).transpose(1, 0, 2)
-        S = self.S_ref or s.ref_area or float(panel_normals_and_areas(X_a)[1].sum())
-        b = self.b_ref or float(np.ptp(X_a[..., 1]))
+        sides = 2 if symmetry else 1
+        S = self.S_ref or s.ref_area or sides * float(panel_normals_and_areas(X_a)[1].sum())
+        b = self.b_ref or float(np.ptp(X_a[..., 1]) if sides == 1 else 2 * X_a[..., 1].max())
         if b <= 0:
             raise CaseError(f"study: surface {s.name!r} has no extent along y_a: give b_ref")
         return S, self.c_ref or s.ref_chord or S / b, b

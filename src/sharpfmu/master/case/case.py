@@ -21,6 +21,7 @@ from sharpfmu.master.case.reader import CaseError, Table
 from sharpfmu.master.case.sections import parse_section
 from sharpfmu.master.case.structure import Structure, build_structure
 from sharpfmu.master.case.surfaces import parse_surfaces
+from sharpfmu.master.case.symmetry import check_half_model
 from sharpfmu.master.case.study import DynamicSettings, Study, parse_study
 from sharpfmu.master.settings import tip_node
 
@@ -99,6 +100,8 @@ class Case:
                    surfaces=surfaces, controls=controls, aero=parse_aero(root, surfaces, structure.R0_a))
         case = replace(case, flight=parse_flight(root, case))
         root.done()
+        if case.aero is not None and case.aero.symmetry:
+            check_half_model(case)
         return case
 
     def node(self, ref):

@@ -56,7 +56,7 @@ def run(context) -> AeroSteadyResult:
     coefficients."""
     case = aero_case(context, "aero_steady")
     s = case.study.aero_steady
-    lengths = s.reference.resolved(case.surfaces, case.structure.R0_a)
+    lengths = s.reference.resolved(case.surfaces, case.structure.R0_a, case.aero.symmetry)
     delta = [c.trim for c in case.flight.controls]
     dt = case.aero.step_size(case.surfaces)
     rows, ref = [], None

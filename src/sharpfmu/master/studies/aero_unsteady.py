@@ -113,8 +113,8 @@ def run(context) -> AeroUnsteadyResult:
     case = aero_case(context, "aero_unsteady")
     s, out, options = case.study.aero_unsteady, context.out, context.options
     params = case.uvlm_params()
-    ref = CoefficientReference.of(params, s.reference.resolved(case.surfaces, case.structure.R0_a),
-                                  s.reference.moment_point)
+    lengths = s.reference.resolved(case.surfaces, case.structure.R0_a, case.aero.symmetry)
+    ref = CoefficientReference.of(params, lengths, s.reference.moment_point)
     motion = FrameMotion.of(s, params.V_inf, ref.c_ref)
     dt = s.dt or case.aero.step_size(case.surfaces)
     t_end = options.t_end or s.t_end

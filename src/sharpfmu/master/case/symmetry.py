@@ -1,0 +1,51 @@
+"""``[aero] symmetry = true``: the checks of a half model (the vehicle's y_a >= 0 half, mirrored
+in the plane y_a = 0; sharpfmu.uvlm.symmetry).
+
+Everything of a half model must be symmetric about the plane: the lattice in y_a >= 0 without
+panels on the plane, no sideslip, a gust in the x-z plane, no turbulence (UVLM checks,
+``uvlm.symmetry.check_params``); the beam in y_a >= 0, its clamped nodes or free-flight
+reference node on the plane; no lateral load, lateral gravity or lateral initial motion
+(v_y, roll, yaw rates, roll and yaw angles, p_y). A failed check is one CaseError naming
+``aero.symmetry``. Controls need no check: a half model's control is mirrored with its
+surface, so it is symmetric by construction (an aileron cannot be said).
+"""
+import numpy as np
+
+from sharpfmu.master.case.reader import CaseError
+from sharpfmu.uvlm.symmetry import PLANE_TOLERANCE, check_params
+
+KEY = "aero.symmetry"
+
+
+def _refuse(message):
+    raise CaseError(f"{KEY}: {message}")
+
+
+def check_half_model(case):
+    """CaseError naming ``aero.symmetry`` for the first part of ``case`` that is not a half model."""
+    try:
+        check_params(case.uvlm_params())
+    except ValueError as exc:
+        _refuse(str(exc))
+    R0_a = case.structure.R0_a
+    if R0_a[:, 1].min() < -PLANE_TOLERANCE:
+        node = int(np.argmin(R0_a[:, 1]))
+        _refuse(f"node {node} lies at y_a = {R0_a[node, 1]:.6g} m < 0: a half model lies in y_a >= 0")
+    on_plane = np.abs(R0_a[:, 1]) <= PLANE_TOLERANCE
+    kind = "reference node" if case.boundary.free_flight else "clamped node"
+    for node in case.boundary.nodes:
+        if not on_plane[node]:
+            _refuse(f"the {kind} {node} lies at y_a = {R0_a[node, 1]:.6g} m: a half beam starts on the "
+                    "plane y_a = 0")
+    for load in case.loads:
+        if on_plane[load.node] and np.any(load.values[[1, 3, 5]] != 0):
+            _refuse(f"the load at node {load.node} on the plane has a lateral part (F_y, M_x, M_z = "
+                    f"{load.values[[1, 3, 5]].tolist()}): not symmetric")
+    if case.gravity.enabled and case.gravity.g_G[1] != 0:
+        _refuse(f"gravity g = {case.gravity.g_G.tolist()} has a y component: not symmetric")
+    f = case.flight
+    for name, values in (("v_a", f.v_a[[1]]), ("omega_a", f.omega_a[[0, 2]]), ("attitude", f.attitude[[0, 2]]),
+                         ("p_G", f.p_G[[1]])):
+        if np.any(values != 0):
+            _refuse(f"flight.{name} = {np.asarray(getattr(f, name)).tolist()} is not a symmetric motion "
+                    "(no sideways velocity or position, roll or yaw)")
