@@ -28,3 +28,22 @@ n_elem = 1
 wake_rows = 10
 steady_wake = "semi_infinite"
 '''
+
+# the coarse HALE's half model (cases/hale_half.toml, the plane y_a = 0 mirroring it): equal to
+# COARSE_HALE in symmetric flight, at half the unknowns
+COARSE_HALF_HALE = f'''[case]
+base = "{(ROOT / "cases" / "hale_half.toml").as_posix()}"
+name = "coarse_hale_half"
+[beams.right_wing]
+n_elem = 4
+points = {{ engine = 0.25 }}
+[beams.fuselage]
+n_elem = 2
+[beams.fin]
+n_elem = 1
+[beams.right_tail]
+n_elem = 1
+[aero]
+wake_rows = 10
+steady_wake = "semi_infinite"
+'''

@@ -2,7 +2,9 @@
 
 Degrees of freedom: node i owns ``[R_a, Psi]`` at ``6 i .. 6 i + 5``; for a free-flying
 structure the frame-a velocities ``[v_a, omega_a]`` follow at ``6 n .. 6 n + 5``. Nodes
-listed in ``BeamModel.clamped`` are removed.
+listed in ``BeamModel.clamped`` are removed; in a half model (``BeamModel.symmetry``) the
+antisymmetric DOFs too: u_y, Psi_x, Psi_z of the nodes on the plane y_a = 0 and v_y, omega_x,
+omega_z of frame a (symmetric boundary conditions).
 
 Tangent matrices come from complex-step differentiation of the element residual: the
 perturbation of one local DOF is applied to all elements at once (each element owns a
@@ -43,6 +45,9 @@ class BeamSystem:
         for node in model.clamped:
             free[6 * node:6 * node + 6] = False
         free[6 * n:] = free_flight
+        for i in (1, 3, 5):  # antisymmetric: u_y, Psi_x, Psi_z on the plane; v_y, omega_x, omega_z
+            free[6 * model.plane_nodes + i] = False
+            free[6 * n + i] &= not model.symmetry
         self.free = free
         self._free_nodal = np.flatnonzero(free[:6 * n])
         self.n_dof = int(free.sum())
@@ -143,7 +148,7 @@ class BeamSystem:
         out.reshape(-1)[self._free_nodal] = x[:n_el]
         rigid = np.zeros(6, dtype=np.result_type(x))
         if self.free_flight:
-            rigid[:] = x[n_el:]
+            rigid[self.free[6 * self.model.n_nodes:]] = x[n_el:]
         return out, rigid
 
     def pack(self, q, rigid=np.zeros(6)):

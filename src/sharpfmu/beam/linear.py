@@ -144,6 +144,8 @@ class LinearBeam:
     def __init__(self, system, state, loads, dt, alpha=0.0, extra_inputs=None):
         _check_dt(dt)
         _check_reference(system, state)
+        if system.model.symmetry:
+            raise ValueError("model.symmetry: the linear beam has no half model (its rigid-body states are all six)")
         loads.check_nodes(system.model.n_nodes)
         self.system, self.dt, self.settings = system, float(dt), NewmarkSettings(alpha)
         self.M, self.C, self.K = system.tangent_matrices(state.q, state.qd, state.qdd, state.frame, loads)

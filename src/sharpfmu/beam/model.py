@@ -20,6 +20,8 @@ from sharpfmu.beam.geometry import StraightLine, spaced_fractions
 from sharpfmu.common.rotations import skew
 from sharpfmu.common.validation import finite_array
 
+PLANE_TOLERANCE = 1e-9  # m: a node this close to y_a = 0 lies on the symmetry plane of a half model
+
 
 @dataclass(frozen=True)
 class LumpedMass:
@@ -75,6 +77,9 @@ class BeamModel:
     name : label used in outputs.
     sigma_scaled : (n_elem,) bool, the elements whose torsional and bending stiffness the
         stiffness parameter sigma divides (``scaled``); None = all.
+    symmetry : a half model, mirrored in the plane y_a = 0: the nodes on the plane move in it
+        (u_y = 0, no rotation about x_a or z_a) and frame a moves symmetrically (v_y = 0, no roll
+        or yaw rate); BeamSystem removes those DOFs (``plane_nodes``).
     """
     R0_a: np.ndarray
     connectivity: np.ndarray
@@ -85,6 +90,7 @@ class BeamModel:
     clamped: tuple = ()
     name: str = "beam"
     sigma_scaled: np.ndarray = None
+    symmetry: bool = False
 
     def __post_init__(self):
         R0 = finite_array("R0_a", self.R0_a, (None, 3))
@@ -138,6 +144,13 @@ class BeamModel:
     @property
     def n_nodes(self):
         return self.R0_a.shape[0]
+
+    @property
+    def plane_nodes(self):
+        """Nodes on the symmetry plane y_a = 0 of a half model (``symmetry``), else none."""
+        if not self.symmetry:
+            return np.zeros(0, dtype=np.int64)
+        return np.flatnonzero(np.abs(self.R0_a[:, 1]) <= PLANE_TOLERANCE)
 
     @property
     def n_elem(self):

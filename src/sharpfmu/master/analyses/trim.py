@@ -89,7 +89,8 @@ class TrimProblem:
     """The vehicle of a free-flight case ready to trim: the beam clamped at the reference node
     of frame a (stiffness scale ``sigma``), the UVLM in a horizontal free stream, the weight;
     the steady wake's panel step ``dt`` [s] (None: the case's aero step; a time simulation from
-    the trim needs its communication step)."""
+    the trim needs its communication step). A half model trims the whole vehicle: weight and net
+    load twice the half's (its lift, F_total_G, is the whole vehicle's already)."""
 
     def __init__(self, case, sigma=None, settings=TrimSettings(), aero_settings=AeroelasticSettings(), control=None,
                  dt=None):
@@ -106,7 +107,9 @@ class TrimProblem:
         self.control = case.controls.index(control or case.controls[0])
         if not case.gravity.enabled:
             raise TrimError("trim: needs gravity ([gravity] enabled = true): level flight balances the weight")
-        self.weight = case.total_mass() * float(np.linalg.norm(case.gravity.g_G))
+        # a half model (case.symmetry): the whole vehicle's weight and net load, twice the half's
+        self.sides = 2 if case.symmetry else 1
+        self.weight = self.sides * case.total_mass() * float(np.linalg.norm(case.gravity.g_G))
         s0 = case.surfaces[0]
         self.chord = float(np.linalg.norm(s0.xi_a[:, -1] - s0.xi_a[:, 0], axis=-1).mean())
         R0, ref = case.structure.R0_a, case.boundary.nodes[0]
@@ -139,7 +142,7 @@ class TrimProblem:
                                        self.dt, self.aero_settings, self.structure[linear])
         if keep:
             self._guess[linear] = sol.state
-        F = self.free_load(sol, linear)
+        F = self.sides * self.free_load(sol, linear)
         return np.array([F[0] / self.weight, F[2] / self.weight, F[4] / (self.weight * self.chord)]), sol
 
     def free_load(self, sol, linear):

@@ -21,7 +21,7 @@ from sharpfmu.master.case.reader import CaseError, Table
 from sharpfmu.master.case.sections import parse_section
 from sharpfmu.master.case.structure import Structure, build_structure
 from sharpfmu.master.case.surfaces import parse_surfaces
-from sharpfmu.master.case.symmetry import check_half_model
+from sharpfmu.master.case.symmetry import check_half_model, cut_on_plane
 from sharpfmu.master.case.study import DynamicSettings, Study, parse_study
 from sharpfmu.master.settings import tip_node
 
@@ -100,9 +100,15 @@ class Case:
                    surfaces=surfaces, controls=controls, aero=parse_aero(root, surfaces, structure.R0_a))
         case = replace(case, flight=parse_flight(root, case))
         root.done()
-        if case.aero is not None and case.aero.symmetry:
+        if case.symmetry:
             check_half_model(case)
+            case = cut_on_plane(case)
         return case
+
+    @property
+    def symmetry(self):
+        """A half model, mirrored in the plane y_a = 0 (``[aero] symmetry``; master.case.symmetry)."""
+        return self.aero is not None and self.aero.symmetry
 
     def node(self, ref):
         """Global node index of a reference such as ``"wing.end"`` or ``"hub"``."""
@@ -117,7 +123,7 @@ class Case:
         s = self.structure
         return BeamModel(R0_a=s.R0_a, connectivity=s.connectivity, y_ref_a=s.y_ref_a, S=s.S, M_cs=s.M_cs,
                          lumped=self.lumped_masses, clamped=self.boundary.nodes, name=self.name,
-                         sigma_scaled=s.sigma_scaled)
+                         sigma_scaled=s.sigma_scaled, symmetry=self.symmetry)
 
     def beam_loads(self, t=None, thrust=None):
         """BeamLoads at time ``t`` [s] (loads times their history factors; None: full loads),

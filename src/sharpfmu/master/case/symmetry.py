@@ -6,9 +6,13 @@ panels on the plane, no sideslip, a gust in the x-z plane, no turbulence (UVLM c
 ``uvlm.symmetry.check_params``); the beam in y_a >= 0, its clamped nodes or free-flight
 reference node on the plane; no lateral load, lateral gravity or lateral initial motion
 (v_y, roll, yaw rates, roll and yaw angles, p_y). A failed check is one CaseError naming
-``aero.symmetry``. Controls need no check: a half model's control is mirrored with its
+``aero.symmetry``. ``cut_on_plane`` then halves what the plane cuts in two: the members lying
+on it (their section stiffness and mass: the half fuselage carries half the loads with half
+the stiffness), the lumped masses and loads at its nodes. Controls need no check: a half model's control is mirrored with its
 surface, so it is symmetric by construction (an aileron cannot be said).
 """
+from dataclasses import replace
+
 import numpy as np
 
 from sharpfmu.master.case.reader import CaseError
@@ -43,9 +47,30 @@ def check_half_model(case):
                     f"{load.values[[1, 3, 5]].tolist()}): not symmetric")
     if case.gravity.enabled and case.gravity.g_G[1] != 0:
         _refuse(f"gravity g = {case.gravity.g_G.tolist()} has a y component: not symmetric")
+    for lm in case.lumped_masses:
+        if on_plane[lm.node] and lm.xi[1] != 0:
+            _refuse(f"the lumped mass at node {lm.node} on the plane has its cg off the plane (xi_y = {lm.xi[1]:g} m)")
+    for e in case.engines:
+        if on_plane[e.node]:
+            _refuse(f"the engine {e.name!r} sits on the plane (node {e.node}): a half model's engines lie off it")
     f = case.flight
     for name, values in (("v_a", f.v_a[[1]]), ("omega_a", f.omega_a[[0, 2]]), ("attitude", f.attitude[[0, 2]]),
                          ("p_G", f.p_G[[1]])):
         if np.any(values != 0):
             _refuse(f"flight.{name} = {np.asarray(getattr(f, name)).tolist()} is not a symmetric motion "
                     "(no sideways velocity or position, roll or yaw)")
+
+
+def cut_on_plane(case):
+    """The half model of ``case`` (checked by ``check_half_model``) with what the plane cuts in two
+    halved: elements with all nodes on y_a = 0 (stiffness S and mass M_cs), lumped masses (mass
+    and J_cg) and loads at nodes on it."""
+    s = case.structure
+    on_plane = np.abs(s.R0_a[:, 1]) <= PLANE_TOLERANCE
+    cut = np.all(on_plane[s.connectivity], axis=1)
+    structure = replace(s, S=np.where(cut[:, None, None], 0.5 * s.S, s.S),
+                        M_cs=np.where(cut[:, None, None], 0.5 * s.M_cs, s.M_cs))
+    masses = tuple(replace(lm, mass=0.5 * lm.mass, J_cg=0.5 * np.asarray(lm.J_cg)) if on_plane[lm.node] else lm
+                   for lm in case.lumped_masses)
+    loads = tuple(replace(load, values=0.5 * load.values) if on_plane[load.node] else load for load in case.loads)
+    return replace(case, structure=structure, lumped_masses=masses, loads=loads)
