@@ -166,3 +166,42 @@ def test_shipped_half_hale_reads():
     case = load_case(ROOT / "cases" / "hale_half.toml")
     assert case.symmetry and [s.name for s in case.surfaces] == ["wing", "tail"]
     assert tomllib.loads((ROOT / "cases" / "hale_half.toml").read_text())["aero"]["symmetry"] is True
+
+
+SIMULATE = '''steady_start = true
+alpha = 0.1
+free_wake = true
+[controls.elevator]
+schedule = "doublet"
+amplitude = 0.05
+duration = 0.06
+[study]
+simulate = { dt = 0.02, t_end = 0.1 }
+dynamic = { dt = 0.02, t_end = 0.1, tolerance = 1e-11 }
+'''
+
+
+@pytest.mark.slow
+def test_simulate_through_the_fmus_half_equals_full(tmp_path):
+    """`sharpfmu simulate`'s study on the built FMUs (beam, uvlm, flightdyn read the key from their
+    documents): the coarse HALE released at alpha = 0.1 from the free-wake steady start with an
+    elevator doublet, 5 Gauss-Seidel steps of 0.02 s: frame motion, resultants and the right-side nodes
+    of the half = the full's (Newton to 1e-11; at dt = 0.1 s the full and the half halve their
+    Newmark steps differently, 8 vs 9 substeps, and differ by that discretisation, 3 % in v_a)."""
+    from sharpfmu.master.output.results import read_table
+    from sharpfmu.master.studies.simulate import simulate
+    rows = []
+    for name, text in (("full", COARSE_HALE), ("half", COARSE_HALF_HALE)):
+        path = tmp_path / f"{name}.toml"
+        path.write_text(text.replace("[aero]\n", "[aero]\n" + SIMULATE.split("[controls")[0], 1)
+                        + "[controls" + SIMULATE.split("[controls")[1])
+        case = load_case(path)
+        history, _ = read_table(simulate(path, tmp_path / name, plots_on=False, vtk_every=0).files["csv"])
+        nodes = [case.node(r) for r in ("root", "right_wing.end", "right_tail.end", "nose")]
+        rows.append((history, history["R_a"].reshape(len(history["t"]), -1, 3)[:, nodes]))
+    (full, R_full), (half, R_half) = rows
+    assert np.abs(R_full[-1] - R_full[0]).max() > 0.01 and np.abs(full["omega_a"][:, 1]).max() > 0.1
+    assert np.abs(R_half - R_full).max() <= RTOL * np.abs(R_full).max()
+    for name in ("F_total_G", "M_total_G", "v_a", "omega_a", "quat", "p_G", "CL"):
+        scale = np.abs(full[name][:, :half[name].shape[1]]).max()
+        assert np.abs(half[name] - full[name][:, :half[name].shape[1]]).max() <= RTOL * scale, name
