@@ -153,6 +153,10 @@ def test_trim_of_the_half_equals_the_full(hale_pair):
     (lambda d: d.update(loads=[{"node": "root", "frame": "a", "force": [0.0, 5.0, 0.0]}]), "lateral part"),
     (lambda d: d["gravity"].update(g=[0.0, 1.0, -9.8]), "gravity"),
     (lambda d: d["aero"].update(gust={"amplitude": 1.0, "direction": [0.0, 1.0, 1.0]}), "gust"),
+    (lambda d: d["study"].update(aero_steady={"beta": [0.0, 0.1]}), "aero_steady.beta"),
+    (lambda d: d["study"].update(aero_unsteady={"t_end": 1.0, "pitch": {"amplitude": 0.01, "frequency": 1.0,
+                                                                        "axis": [1.0, 0.0, 0.0]}}), "pitch"),
+    (lambda d: d["study"].update(run=["flutter"], flutter={"speeds": [10.0, 20.0]}), "flutter"),
 ])
 def test_bad_half_model_is_one_line_naming_the_key(edit, match):
     data = half_wing(coarse_wing())
@@ -205,3 +209,4 @@ def test_simulate_through_the_fmus_half_equals_full(tmp_path):
     for name in ("F_total_G", "M_total_G", "v_a", "omega_a", "quat", "p_G", "CL"):
         scale = np.abs(full[name][:, :half[name].shape[1]]).max()
         assert np.abs(half[name] - full[name][:, :half[name].shape[1]]).max() <= RTOL * scale, name
+

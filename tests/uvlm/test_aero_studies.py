@@ -234,6 +234,23 @@ def test_prescribed_motion_moves_frame_a_rigidly():
                                (X_G(t + eps) - X_G(t - eps)) / (2 * eps), rtol=1e-7)
 
 
+def test_half_plate_equals_the_full(tmp_path):
+    """Half model ([aero] symmetry = true, docs/case-file.md "Half models"): aero_steady on the AR 8 plate
+    (4 x 8 panels, 5 deg) and on its half (4 x 4, beam from the plane) with the default references (the
+    half's S_ref, b_ref are the whole plate's, 8 m2 and 8 m): CL, CD, Cm equal to 1e-10, CY, Cl, Cn zero."""
+    study = "[study]\nrun = ['aero_steady']"
+    full = strip(study, alpha=np.radians(5.0), n_elem=8, span=8.0, M=4, wake_rows=40)
+    half = strip("symmetry = true\n" + study, alpha=np.radians(5.0), n_elem=4, span=8.0, M=4, wake_rows=40)
+    half = half.replace("start = [0.0, -4.0, 0.0]", "start = [0.0, 0.0, 0.0]")
+    (f,), (h,) = (run_text(tmp_path, text, name).results["aero_steady"].rows
+                  for text, name in ((full, "full"), (half, "half")))
+    assert f["CL"] > 0.3
+    for name in ("CL", "CD", "Cm"):
+        assert h[name] == pytest.approx(f[name], rel=1e-10), name
+    for name in ("CY", "Cl", "Cn"):
+        assert h[name] == 0.0 and abs(f[name]) <= 1e-10 * f["CL"], name
+
+
 def test_reference_defaults_are_the_main_wing():
     """Without S_ref, b_ref, c_ref: the first surface's panel area, extent along y_a and S/b (AR 8 plate:
     8 m2, 8 m, 1 m, a 0.5 m tail second does not count), or its ref_area, ref_chord when given."""

@@ -5,7 +5,8 @@ Everything of a half model must be symmetric about the plane: the lattice in y_a
 panels on the plane, no sideslip, a gust in the x-z plane, no turbulence (UVLM checks,
 ``uvlm.symmetry.check_params``); the beam in y_a >= 0, its clamped nodes or free-flight
 reference node on the plane; no lateral load, lateral gravity or lateral initial motion
-(v_y, roll, yaw rates, roll and yaw angles, p_y). A failed check is one CaseError naming
+(v_y, roll, yaw rates, roll and yaw angles, p_y), sideslip or lateral motion in the aero studies,
+no flutter study (the linear models have no images). A failed check is one CaseError naming
 ``aero.symmetry``. ``cut_on_plane`` then halves what the plane cuts in two: the members lying
 on it (their section stiffness and mass: the half fuselage carries half the loads with half
 the stiffness), the lumped masses and loads at its nodes. Controls need no check: a half model's control is mirrored with its
@@ -53,6 +54,17 @@ def check_half_model(case):
     for e in case.engines:
         if on_plane[e.node]:
             _refuse(f"the engine {e.name!r} sits on the plane (node {e.node}): a half model's engines lie off it")
+    if "flutter" in case.study.run:
+        _refuse("study.run has 'flutter': the linear analyses have no half model (run the full model)")
+    steady, unsteady = case.study.aero_steady, case.study.aero_unsteady
+    if steady.beta is not None and any(b != 0 for b in steady.beta):
+        _refuse(f"study.aero_steady.beta = {list(steady.beta)}: a half model needs beta = 0")
+    pitch, plunge = (None, None) if unsteady is None else (unsteady.pitch, unsteady.plunge)
+    if pitch is not None and (pitch.axis[0] != 0 or pitch.axis[2] != 0 or pitch.point[1] != 0):
+        _refuse(f"study.aero_unsteady.pitch: axis {list(pitch.axis)} through {list(pitch.point)} is not a "
+                "symmetric motion (axis along y_a through a point of the plane)")
+    if plunge is not None and plunge.direction[1] != 0:
+        _refuse(f"study.aero_unsteady.plunge.direction = {list(plunge.direction)} has a y component")
     f = case.flight
     for name, values in (("v_a", f.v_a[[1]]), ("omega_a", f.omega_a[[0, 2]]), ("attitude", f.attitude[[0, 2]]),
                          ("p_G", f.p_G[[1]])):
