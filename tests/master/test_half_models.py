@@ -59,7 +59,7 @@ def test_clamped_static_aeroelastic_half_equals_full():
         model = case.beam_model()
         uvlm, dt = case_uvlm(case)
         sol = solve_static_aeroelastic(BeamSystem(model), uvlm, case.beam_loads(), BeamState.reference(model), [], dt,
-                                       AeroelasticSettings(load_steps=3, tolerance=1e-12, max_iterations=50))
+                                       AeroelasticSettings(load_steps=1, tolerance=1e-12, max_iterations=50))
         out.append((sol, sol.state.q[right_nodes(case)]))
     (full, q_full), (half, q_half) = out
     assert np.abs(q_full[:, 2] - q_full[0, 2]).max() > 0.5  # a bent wing, not the undeformed one
@@ -123,7 +123,7 @@ def test_trim_residual_of_the_half_equals_the_full(hale_pair):
     full's (the full's fin, in the plane, carries no load in symmetric flight)."""
     full, half = hale_pair
     x = np.array([0.13, -0.35, 3.5])
-    tight = AeroelasticSettings(tolerance=1e-12, load_steps=2, max_iterations=50)  # converged to round-off
+    tight = AeroelasticSettings(tolerance=1e-12, load_steps=1, max_iterations=50)  # converged to round-off
     out = [TrimProblem(case, 0.5, case.study.trim, tight).evaluate(x, linear=False) for case in hale_pair]
     (R_full, s_full), (R_half, s_half) = out
     assert np.abs(R_full).max() > 1e-3  # off the trim: a residual to compare

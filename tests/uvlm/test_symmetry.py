@@ -118,3 +118,11 @@ def test_bad_half_model_named(change, match):
         change["R0_a"] = p.R0_a[:, [0, 2, 1]]
     with pytest.raises(ValueError, match=match):
         UVLMParams(**{**p.__dict__, **change}).validate()
+
+
+def test_the_fmu_document_carries_the_half_model(tmp_path):
+    """The uvlm FMU reads the key from its document (uvlm.io): a half model's round trip keeps it."""
+    from sharpfmu.uvlm import UVLMDocument, io
+    doc = UVLMDocument(name="half", params=wing(True), step_size=DT)
+    io.write(doc, tmp_path / "uvlm.json")
+    assert io.read(tmp_path / "uvlm.json").params.symmetry is True

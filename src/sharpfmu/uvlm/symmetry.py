@@ -77,9 +77,9 @@ class Mirror(NoMirror):
     @staticmethod
     def check_inputs(inputs):
         """ValueError naming the first input that breaks the symmetric motion of validated
-        UVLMInputs: frame a off the plane (p_G[1]), turned out of it (quat[1], quat[3]), moving
-        sideways, rolling or yawing (v_a[1], omega_a[0], omega_a[2]), a sideways uniform gust
-        (v_gust_G[1]), or a beam node at y_a < 0 (R_a[:, 1])."""
+        UVLMInputs (named with the FMU's 1-based indices): frame a off the plane (p_G[2]), turned
+        out of it (quat[2], quat[4]), moving sideways, rolling or yawing (v_a[2], omega_a[1],
+        omega_a[3]), a sideways uniform gust (v_gust_G[2]), or a beam node at y_a < 0 (R_a)."""
         for name, index in (("p_G", 1), ("quat", 1), ("quat", 3), ("v_a", 1), ("omega_a", 0),
                             ("omega_a", 2), ("v_gust_G", 1)):
             value = getattr(inputs, name)[index]
