@@ -70,9 +70,10 @@ def _velocity_from_segments(P, A, R, l4, Gamma, rc4, out):
 
 
 @nb.njit(cache=True, fastmath=True, parallel=True)
-def _normal_influence(P, n, A, R, l4, column, rc4, out):
-    """out[t, k, column[s]] += n[t, k] . v(P[t]; unit segment s) for the K directions n[t, k]."""
-    S = column.shape[0]
+def _normal_influence(P, n, A, R, l4, plus, minus, rc4, out):
+    """out[t, k, plus[s]] += n[t, k] . v(P[t]; unit segment s) and out[t, k, minus[s]] -= the same
+    (a lattice line between two rings) for the K directions n[t, k]; a column < 0 is skipped."""
+    S = plus.shape[0]
     K = n.shape[1]
     for t in nb.prange(P.shape[0]):
         px = P[t, 0]
@@ -82,8 +83,14 @@ def _normal_influence(P, n, A, R, l4, column, rc4, out):
             cx, cy, cz, f = _segment_factor(px, py, pz, A[0, s], A[1, s], A[2, s],
                                             R[0, s], R[1, s], R[2, s], l4[s], rc4)
             f *= _INV_FOUR_PI
+            a = plus[s]
+            b = minus[s]
             for k in range(K):
-                out[t, k, column[s]] += f * (n[t, k, 0] * cx + n[t, k, 1] * cy + n[t, k, 2] * cz)
+                v = f * (n[t, k, 0] * cx + n[t, k, 1] * cy + n[t, k, 2] * cz)
+                if a >= 0:
+                    out[t, k, a] += v
+                if b >= 0:
+                    out[t, k, b] -= v
 
 
 def _prepare(A, B):
@@ -95,25 +102,32 @@ def _prepare(A, B):
 
 
 def induced_velocity(P, A, B, Gamma, core_radius):
-    """Velocity (T, 3) [m/s] induced at points P (T, 3) by segments A->B (S, 3) of circulation Gamma (S,)."""
+    """Velocity (T, 3) [m/s] induced at points P (T, 3) by segments A->B (S, 3) of circulation Gamma (S,).
+
+    Segments of zero circulation (e.g. the lines between wake rows of equal strength) are skipped.
+    """
     P = np.ascontiguousarray(P, dtype=float).reshape(-1, 3)
     out = np.empty_like(P)
-    Gamma = np.ascontiguousarray(Gamma, dtype=float)
-    if Gamma.size == 0:
+    Gamma = np.asarray(Gamma, dtype=float)
+    carrying = Gamma != 0.0
+    if not carrying.any():
         out[:] = 0.0
         return out
-    _velocity_from_segments(P, *_prepare(A, B), Gamma, float(core_radius) ** 4, out)
+    A, B = np.asarray(A, dtype=float).reshape(-1, 3), np.asarray(B, dtype=float).reshape(-1, 3)
+    _velocity_from_segments(P, *_prepare(A[carrying], B[carrying]), Gamma[carrying], float(core_radius) ** 4, out)
     return out
 
 
-def normal_influence_matrix(P, n, A, B, column, n_columns, core_radius):
-    """Matrix (T, n_columns): column c holds n . v at P induced by all segments with ``column == c``, unit circulation.
+def normal_influence_matrix(P, n, A, B, column, n_columns, core_radius, column_minus=None):
+    """Matrix (T, n_columns): column c holds n . v at P induced by all segments with ``column == c``
+    minus that of the segments with ``column_minus == c`` (default: none), unit circulation.
 
     Used for the aerodynamic influence coefficients A_b of Eq. (2): pass the four
-    segments of every ring with the ring index as column.
+    segments of every ring with the ring index as column (``ring_segments``), or every lattice
+    line once with the rings on its two sides (``ring_lines``).
     """
     n = np.ascontiguousarray(n, dtype=float).reshape(-1, 1, 3)
-    return _influence(P, n, A, B, column, n_columns, core_radius)[:, 0]
+    return _influence(P, n, A, B, column, n_columns, core_radius, column_minus)[:, 0]
 
 
 def velocity_influence_matrix(P, A, B, column, n_columns, core_radius):
@@ -123,14 +137,15 @@ def velocity_influence_matrix(P, A, B, column, n_columns, core_radius):
     return _influence(P, np.broadcast_to(np.eye(3), (P.shape[0], 3, 3)), A, B, column, n_columns, core_radius)
 
 
-def _influence(P, n, A, B, column, n_columns, core_radius):
+def _influence(P, n, A, B, column, n_columns, core_radius, column_minus=None):
     """(T, K, n_columns) influence of unit segments on the K directions n (T, K, 3) at P."""
     P = np.ascontiguousarray(P, dtype=float).reshape(-1, 3)
     n = np.ascontiguousarray(n, dtype=float)
     column = np.ascontiguousarray(column, dtype=np.int64)
+    minus = np.full_like(column, -1) if column_minus is None else np.ascontiguousarray(column_minus, dtype=np.int64)
     out = np.zeros((P.shape[0], n.shape[1], int(n_columns)))
     if column.size:
-        _normal_influence(P, n, *_prepare(A, B), column, float(core_radius) ** 4, out)
+        _normal_influence(P, n, *_prepare(A, B), column, minus, float(core_radius) ** 4, out)
     return out
 
 
@@ -148,6 +163,26 @@ def ring_segments(X):
     B = np.stack([c1, c2, c3, c0], axis=2).reshape(-1, 3)
     ring = np.repeat(np.arange(c0.shape[0] * c0.shape[1]), 4)
     return A, B, ring
+
+
+def ring_lines(X, ring_column):
+    """Every lattice line of a ring grid X (R+1, C+1, 3) once, with the columns of the rings on its two
+    sides: A, B (L, 3), plus, minus (L,) such that a unit circulation of column c is the sum of the
+    lines with plus == c minus those with minus == c (-1: no ring on that side). ``ring_column``
+    (R, C) int gives each ring's column; a line between two rings of one column cancels and is left
+    out (the lines between the rows of a steady wake strip). About half the segments of
+    ``ring_segments``: spanwise lines (r, c)->(r, c+1) carry +ring (r, c) and -ring (r-1, c),
+    chordwise lines (r, c)->(r+1, c) +ring (r, c-1) and -ring (r, c) (the orientation of ring_segments).
+    """
+    R, C = ring_column.shape
+    pad = np.full((R + 2, C + 2), -1, dtype=np.int64)
+    pad[1:-1, 1:-1] = ring_column
+    plus = np.concatenate([pad[1:, 1:-1].ravel(), pad[1:-1, :-1].ravel()])
+    minus = np.concatenate([pad[:-1, 1:-1].ravel(), pad[1:-1, 1:].ravel()])
+    A = np.concatenate([X[:, :-1].reshape(-1, 3), X[:-1, :].reshape(-1, 3)])
+    B = np.concatenate([X[:, 1:].reshape(-1, 3), X[1:, :].reshape(-1, 3)])
+    keep = plus != minus
+    return A[keep], B[keep], plus[keep], minus[keep]
 
 
 def grid_segments(X, Gamma, Gamma_upstream=None):

@@ -155,16 +155,19 @@ class UVLM:
 
     def bound_influence_matrix(self, geometry):
         """A_b of Eq. (2), (n_panels, n_panels), from the a-frame lattice of one SurfaceGeometry per surface."""
-        P, n, A, B, col = [], [], [], [], []
-        for g, off in zip(geometry, self._offsets[:-1]):
+        P, n, lines = [], [], []
+        for s, g, off in zip(self.params.surfaces, geometry, self._offsets[:-1]):
             normals, _ = panel_normals_and_areas(g.X_a)
             P.append(collocation_points(g.X_a).reshape(-1, 3))
             n.append(normals.reshape(-1, 3))
-            a, b, ring = kernels.ring_segments(g.ring_a)
-            A.append(a), B.append(b), col.append(ring + off)
-        return kernels.normal_influence_matrix(np.concatenate(P), np.concatenate(n), np.concatenate(A),
-                                               np.concatenate(B), np.concatenate(col),
-                                               self._offsets[-1], self.params.core_radius)
+            lines.append(kernels.ring_lines(g.ring_a, off + np.arange(s.M * s.N).reshape(s.M, s.N)))
+        return self._influence(np.concatenate(P), np.concatenate(n), lines)
+
+    def _influence(self, P, n, lines):
+        """n . velocity at P per unit circulation of each panel (n_panels columns) from ``ring_lines`` parts."""
+        A, B, plus, minus = (np.concatenate(part) for part in zip(*lines))
+        return kernels.normal_influence_matrix(P, n, A, B, plus, self._offsets[-1], self.params.core_radius,
+                                               column_minus=minus)
 
     # -- velocities ---------------------------------------------------------------
     def _wake_corner_velocity(self, state, u_G):
@@ -325,8 +328,10 @@ class UVLM:
         return np.concatenate([w.X_G.reshape(-1, 3) for w in self.state.wakes])
 
     def _steady_outputs(self, state, inputs, u_G):
-        """Make the steady ``state`` (on its own lattice) the current one; its outputs."""
-        velocities = self.collocation_velocities(state, state.geometry, u_G)
+        """Make the steady ``state`` (on its own lattice) the current one; its outputs (the collocation
+        velocities only for the pressure form: the Kutta-Joukowski loads take theirs on the segments)."""
+        velocities = (self.collocation_velocities(state, state.geometry, u_G) if self.params.load_form == "pressure"
+                      else None)
         self.state = state
         return self._outputs(state, state.geometry, inputs, velocities)
 
@@ -335,17 +340,12 @@ class UVLM:
         trailing-edge Gamma."""
         P, V_kin = self._kinematic_velocity(geometry, geometry, state.t, u_G)
         n = np.concatenate([g.normal_area_G[0].reshape(-1, 3) for g in geometry])
-        A, B, col = [], [], []
+        lines = []
         for s, g, w, off in zip(self.params.surfaces, geometry, state.wakes, self._offsets[:-1]):
-            a, b, ring = kernels.ring_segments(g.ring_G)
-            wa, wb, wring = kernels.ring_segments(w.X_G)
-            te_panel = off + (s.M - 1) * s.N + wring % s.N
-            A += [a, wa]
-            B += [b, wb]
-            col += [ring + off, te_panel]
-        matrix = kernels.normal_influence_matrix(P, n, np.concatenate(A), np.concatenate(B),
-                                                 np.concatenate(col), self._offsets[-1],
-                                                 self.params.core_radius)
+            panels = off + np.arange(s.M * s.N).reshape(s.M, s.N)
+            lines += [kernels.ring_lines(g.ring_G, panels),
+                      kernels.ring_lines(w.X_G, np.broadcast_to(panels[-1], w.Gamma_w.shape))]
+        matrix = self._influence(P, n, lines)
         with _BLAS.limit(limits=1, user_api="blas"):
             state.Gamma_b = np.linalg.solve(matrix, -np.sum(n * V_kin, axis=-1))
         for w, G in zip(state.wakes, self._split(state.Gamma_b)):
