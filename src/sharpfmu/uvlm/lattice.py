@@ -13,9 +13,11 @@ lie at the panel three-quarter chord, mid-span. Grids are (M+1, N+1, 3).
 from dataclasses import dataclass
 from functools import cached_property
 
+import numba as nb
 import numpy as np
 
-from sharpfmu.common.rotations import crv_to_rotation, quat_to_rotation, section_velocities
+from sharpfmu.common import crv_kernels as crv
+from sharpfmu.common.rotations import crv_to_rotation, quat_to_rotation
 from sharpfmu.uvlm.params import Surface
 
 
@@ -135,6 +137,11 @@ class SurfaceGeometry:
     ring_G: np.ndarray
 
     @cached_property
+    def normal_area_a(self):
+        """Panel unit normals (M, N, 3) in a and areas (M, N) [m^2]."""
+        return panel_normals_and_areas(self.X_a)
+
+    @cached_property
     def normal_area_G(self):
         """Panel unit normals (M, N, 3) in G and areas (M, N) [m^2]."""
         return panel_normals_and_areas(self.X_G)
@@ -171,55 +178,105 @@ def vector_norm(x):
     return np.sqrt(np.sum(x * x, axis=-1))
 
 
+def cross(a, b):
+    """a x b over the last axis, broadcasting (np.cross costs more than the product on small stacks)."""
+    return np.stack(np.broadcast_arrays(a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                                        a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                                        a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]), axis=-1)
+
+
 def panel_normals_and_areas(X):
     """Unit normals (M, N, 3), along tau_chord x tau_span, and areas (M, N) of a corner grid."""
     d1 = X[1:, 1:] - X[:-1, :-1]
     d2 = X[:-1, 1:] - X[1:, :-1]
-    c = np.cross(d1, d2)
+    c = cross(d1, d2)
     area2 = vector_norm(c)
     return c / np.where(np.real(area2) > 0, area2, 1.0)[..., None], 0.5 * area2
 
 
-def surface_geometry(surface, inputs, R0_a):
-    """SurfaceGeometry from validated UVLMInputs (Eqs. 33-34 with the velocities of Eq. 14); R0_a reference nodes."""
+@nb.njit(cache=True)
+def _corners(xi, R_a, Psi, R_a_dot, Psi_dot, v_a, omega_a, C_Ga, p_G, X_a, X_G, X_dot_G, ring_a, ring_G):
+    """Eqs. 33-34 at every corner of one surface, in place: X_a = R_a + C^{aB} xi,
+    X_dot_a = V_a + C^{aB} (Omega_B x xi) (V_a, Omega_B of Eq. 14), their G components, and the ring
+    corners (the quarter-panel shift of ``ring_corners``). xi (N+1, M+1, 3), nodal fields (N+1, 3),
+    outputs (M+1, N+1, 3); real or complex (the linear UVLM's complex step)."""
+    M = xi.shape[1] - 1
+    for j in range(xi.shape[0]):
+        psi = (Psi[j, 0], Psi[j, 1], Psi[j, 2])
+        R = (R_a[j, 0], R_a[j, 1], R_a[j, 2])
+        co = crv.coefficients(psi)
+        omega = (omega_a[0], omega_a[1], omega_a[2])
+        R_dot = (R_a_dot[j, 0], R_a_dot[j, 1], R_a_dot[j, 2])
+        V_a = crv.add(crv.add(R_dot, crv.cross(omega, R)), (v_a[0], v_a[1], v_a[2]))
+        Omega_B = crv.section_velocities(co, psi, R, R_dot, (Psi_dot[j, 0], Psi_dot[j, 1], Psi_dot[j, 2]),
+                                         (v_a[0], v_a[1], v_a[2]), omega)[1]
+        for m in range(M + 1):
+            x = (xi[j, m, 0], xi[j, m, 1], xi[j, m, 2])
+            Xa = crv.add(R, crv.rot(co, psi, x))
+            Xd = crv.add(V_a, crv.rot(co, psi, crv.cross(Omega_B, x)))
+            for i in range(3):
+                X_a[m, j, i] = Xa[i]
+                X_G[m, j, i] = p_G[i] + C_Ga[i, 0] * Xa[0] + C_Ga[i, 1] * Xa[1] + C_Ga[i, 2] * Xa[2]
+                X_dot_G[m, j, i] = C_Ga[i, 0] * Xd[0] + C_Ga[i, 1] * Xd[1] + C_Ga[i, 2] * Xd[2]
+    for X, ring in ((X_a, ring_a), (X_G, ring_G)):
+        for m in range(M):
+            ring[m] = 0.75 * X[m] + 0.25 * X[m + 1]
+        ring[M] = 1.25 * X[M] - 0.25 * X[M - 1]
+
+
+def surface_geometry(surface, inputs, R0_a, xi=None):
+    """SurfaceGeometry from validated UVLMInputs (Eqs. 33-34 with the velocities of Eq. 14); R0_a reference
+    nodes; xi the surface's section points (default ``deflected_xi`` at the inputs' deflection). Complex
+    inputs give a complex lattice (complex step)."""
     nodes = surface.node_indices
-    delta = inputs.delta[surface.control_index] if surface.control_index >= 0 else 0.0
-    xi = deflected_xi(surface, delta, R0_a)
-    C_aB, V_a, _, Omega_B = section_velocities(inputs.Psi[nodes], inputs.R_a[nodes], inputs.R_a_dot[nodes],
-                                               inputs.Psi_dot[nodes], inputs.v_a, inputs.omega_a)
-    X_a = inputs.R_a[nodes][:, None, :] + np.einsum("nij,nmj->nmi", C_aB, xi)
-    X_dot_a = V_a[:, None, :] + np.einsum("nij,nmj->nmi", C_aB, np.cross(Omega_B[:, None, :], xi))
-    C_Ga = quat_to_rotation(inputs.quat)
-    X_a = X_a.transpose(1, 0, 2)
-    X_G = inputs.p_G + X_a @ C_Ga.T
-    X_dot_G = X_dot_a.transpose(1, 0, 2) @ C_Ga.T
-    return SurfaceGeometry(X_a=X_a, X_G=X_G, X_dot_G=X_dot_G, ring_a=ring_corners(X_a), ring_G=ring_corners(X_G))
+    if xi is None:
+        xi = deflected_xi(surface, inputs.delta[surface.control_index] if surface.control_index >= 0 else 0.0, R0_a)
+    fields = (xi, inputs.R_a[nodes], inputs.Psi[nodes], inputs.R_a_dot[nodes], inputs.Psi_dot[nodes], inputs.v_a,
+              inputs.omega_a, quat_to_rotation(inputs.quat), inputs.p_G)
+    dtype = np.result_type(*fields, float)
+    out = [np.empty((xi.shape[1], xi.shape[0], 3), dtype) for _ in range(5)]
+    _corners(*(np.ascontiguousarray(f, dtype=dtype) for f in fields), *out)
+    return SurfaceGeometry(*out)
 
 
 def check_geometry(surface, geometry, rel_tol=1e-10):
     """ValueError if the deformed lattice has a panel of (near) zero area, a panel that is not
     a convex quadrilateral (its diagonals do not cross: bow-tie or dart) or a fold (a panel
     normal more than 90 deg from a chordwise or spanwise neighbour's): a lattice crossing itself."""
-    X = geometry.X_a
-    normal, area = panel_normals_and_areas(X)
+    X = np.ascontiguousarray(geometry.X_a, dtype=float)
     scale = np.max(np.abs(X - X.mean(axis=(0, 1)))) ** 2
-    _refuse(surface, "zero area", area <= rel_tol * max(scale, 1e-300))
-    ring = np.stack([X[:-1, :-1], X[1:, :-1], X[1:, 1:], X[:-1, 1:]])  # corners counter-clockwise about n
-    edge = np.roll(ring, -1, axis=0) - ring
-    turn = np.sum(_cross(edge, np.roll(edge, -1, axis=0)) * normal, axis=-1)
-    _refuse(surface, "a non-convex or self-crossing shape", np.any(turn <= 0.0, axis=0))
-    fold = np.zeros(area.shape, dtype=bool)
-    chordwise = np.sum(normal[1:] * normal[:-1], axis=-1) <= 0.0
-    spanwise = np.sum(normal[:, 1:] * normal[:, :-1], axis=-1) <= 0.0
-    fold[:-1] |= chordwise
-    fold[:, :-1] |= spanwise
-    _refuse(surface, "a fold (normal reversed against a neighbour)", fold)
+    bad = np.zeros((3, X.shape[0] - 1, X.shape[1] - 1), dtype=np.bool_)
+    _defects(X, rel_tol * max(scale, 1e-300), bad)
+    for what, flagged in zip(("zero area", "a non-convex or self-crossing shape",
+                              "a fold (normal reversed against a neighbour)"), bad):
+        _refuse(surface, what, flagged)
 
 
-def _cross(a, b):
-    """a x b over the last axis (faster than np.cross on small stacks)."""
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+@nb.njit(cache=True)
+def _defects(X, min_area, bad):
+    """bad[0, m, j]: area <= min_area; bad[1]: a corner turn (e_k x e_k+1) . n <= 0 along the corners
+    (m, j), (m+1, j), (m+1, j+1), (m, j+1) (counter-clockwise about the normal n of
+    ``panel_normals_and_areas``); bad[2]: n . n of the next chordwise or spanwise panel <= 0."""
+    M, N = X.shape[0] - 1, X.shape[1] - 1
+    n = np.zeros((M, N, 3))
+    corner = np.empty((4, 3))
+    for m in range(M):
+        for j in range(N):
+            c = np.cross(X[m + 1, j + 1] - X[m, j], X[m, j + 1] - X[m + 1, j])
+            area2 = np.sqrt(np.sum(c * c))
+            bad[0, m, j] = 0.5 * area2 <= min_area
+            if area2 > 0:
+                n[m, j] = c / area2
+            corner[0], corner[1], corner[2], corner[3] = X[m, j], X[m + 1, j], X[m + 1, j + 1], X[m, j + 1]
+            for k in range(4):
+                turn = np.cross(corner[(k + 1) % 4] - corner[k], corner[(k + 2) % 4] - corner[(k + 1) % 4])
+                if np.sum(turn * n[m, j]) <= 0.0:
+                    bad[1, m, j] = True
+    for m in range(M):
+        for j in range(N):
+            if (m < M - 1 and np.sum(n[m + 1, j] * n[m, j]) <= 0.0) or (
+                    j < N - 1 and np.sum(n[m, j + 1] * n[m, j]) <= 0.0):
+                bad[2, m, j] = True
 
 
 def _refuse(surface, what, bad):

@@ -40,7 +40,7 @@ differentiates them by complex step.
 """
 import numpy as np
 
-from sharpfmu.uvlm.lattice import vector_norm
+from sharpfmu.uvlm.lattice import cross, vector_norm
 
 
 def panel_frames(X, ring):
@@ -85,8 +85,8 @@ def kutta_joukowski_forces(rho, n, area, dl_span, dl_chord, Gamma, Gamma_dot, V_
     side = np.pad(Gamma, ((0, 0), (1, 1)))
     G_span = Gamma - _upstream(Gamma)
     G_chord = side[:, :-1] - side[:, 1:]
-    return (rho * G_span[..., None] * np.cross(V_span, dl_span) + unsteady_forces(rho, n, area, Gamma_dot),
-            rho * G_chord[..., None] * np.cross(V_chord, dl_chord))
+    return (rho * G_span[..., None] * cross(V_span, dl_span) + unsteady_forces(rho, n, area, Gamma_dot),
+            rho * G_chord[..., None] * cross(V_chord, dl_chord))
 
 
 def _side_weights(N):

@@ -7,14 +7,24 @@ Kutta-Joukowski force of a chordwise bound segment, loads.py) goes wholly to nod
 its moment. So the sum of nodal forces is the total force and the sum of nodal moments
 plus R x F_node is the total moment about any point.
 """
+import numba as nb
 import numpy as np
 
 
-def _add(nodes, x_a, F_a, R_a, F_nodes_a, M_nodes_a):
-    """Accumulate forces F_a at points x_a (..., 3) onto ``nodes`` (...) with their moments."""
-    nodes = nodes.ravel()
-    np.add.at(F_nodes_a, nodes, F_a.reshape(-1, 3))
-    np.add.at(M_nodes_a, nodes, np.cross(x_a.reshape(-1, 3) - R_a[nodes], F_a.reshape(-1, 3)))
+@nb.njit(cache=True)
+def _accumulate(nodes, x_a, F_a, weight, R_a, F_nodes_a, M_nodes_a):
+    """F_nodes_a[nodes[p]] += weight F_a[p] and M_nodes_a[nodes[p]] += (x_a[p] - R_a[nodes[p]]) x weight F_a[p]."""
+    for p in range(nodes.shape[0]):
+        k = nodes[p]
+        f = weight * F_a[p]
+        F_nodes_a[k] += f
+        M_nodes_a[k] += np.cross(x_a[p] - R_a[k], f)
+
+
+def _add(nodes, x_a, F_a, R_a, F_nodes_a, M_nodes_a, weight=1.0):
+    """Accumulate forces weight F_a at points x_a (..., 3) onto ``nodes`` (...) with their moments."""
+    points = (np.ascontiguousarray(v, dtype=float).reshape(-1, 3) for v in (x_a, F_a))
+    _accumulate(np.ascontiguousarray(nodes, dtype=np.int64).ravel(), *points, float(weight), R_a, F_nodes_a, M_nodes_a)
 
 
 def panel_loads_to_nodes(node_indices, x_a, F_a, R_a, F_nodes_a, M_nodes_a):
@@ -26,7 +36,7 @@ def panel_loads_to_nodes(node_indices, x_a, F_a, R_a, F_nodes_a, M_nodes_a):
     """
     for side in (0, 1):
         nodes = np.broadcast_to(node_indices[side:side + F_a.shape[1]], F_a.shape[:2])
-        _add(nodes, x_a, 0.5 * F_a, R_a, F_nodes_a, M_nodes_a)
+        _add(nodes, x_a, F_a, R_a, F_nodes_a, M_nodes_a, 0.5)
 
 
 def line_loads_to_nodes(node_indices, x_a, F_a, R_a, F_nodes_a, M_nodes_a):

@@ -29,8 +29,8 @@ from sharpfmu.common.rotations import quat_to_rotation
 from sharpfmu.common.validation import finite_array
 from sharpfmu.uvlm import kernels
 from sharpfmu.uvlm.gust import gust_panel_velocity_G, gust_velocity_G
-from sharpfmu.uvlm.lattice import (check_geometry, collocation_points, interpolate_geometry,
-                               panel_normals_and_areas, surface_geometry)
+from sharpfmu.uvlm.lattice import (check_geometry, collocation_points, cross, deflected_xi, interpolate_geometry,
+                                   surface_geometry)
 from sharpfmu.uvlm.loads import bound_segments, kutta_joukowski_forces, panel_forces, panel_frames, panel_share
 from sharpfmu.uvlm.mapping import line_loads_to_nodes, panel_loads_to_nodes
 from sharpfmu.uvlm.params import UVLMOutputs
@@ -100,6 +100,7 @@ class UVLM:
         self._offsets = np.concatenate([[0], np.cumsum(sizes)])
         self._lu_key = None
         self._lu = None
+        self._xi = {}
         inputs0 = inputs0.validated(params)
         geometry = self._geometry(inputs0)
         wakes = [Wake.empty(int(params.wake_rows), g.ring_G[-1]) for g in geometry]
@@ -119,10 +120,18 @@ class UVLM:
 
     # -- geometry -----------------------------------------------------------------
     def _geometry(self, inputs):
-        geometry = [surface_geometry(s, inputs, self.params.R0_a) for s in self.params.surfaces]
+        geometry = [surface_geometry(s, inputs, self.params.R0_a, self._section_points(k, s, inputs))
+                    for k, s in enumerate(self.params.surfaces)]
         for s, g in zip(self.params.surfaces, geometry):
             check_geometry(s, g)
         return geometry
+
+    def _section_points(self, k, surface, inputs):
+        """xi_a of surface k at the inputs' control deflection (lattice.deflected_xi), kept while it is unchanged."""
+        delta = inputs.delta[surface.control_index] if surface.control_index >= 0 else 0.0
+        if self._xi.get(k, (None,))[0] != delta:
+            self._xi[k] = (delta, deflected_xi(surface, delta, self.params.R0_a))
+        return self._xi[k][1]
 
     def _split(self, values):
         """Per-surface (M, N, ...) views of a concatenated panel array."""
@@ -157,9 +166,8 @@ class UVLM:
         """A_b of Eq. (2), (n_panels, n_panels), from the a-frame lattice of one SurfaceGeometry per surface."""
         P, n, lines = [], [], []
         for s, g, off in zip(self.params.surfaces, geometry, self._offsets[:-1]):
-            normals, _ = panel_normals_and_areas(g.X_a)
             P.append(collocation_points(g.X_a).reshape(-1, 3))
-            n.append(normals.reshape(-1, 3))
+            n.append(g.normal_area_a[0].reshape(-1, 3))
             lines.append(kernels.ring_lines(g.ring_a, off + np.arange(s.M * s.N).reshape(s.M, s.N)))
         return self._influence(np.concatenate(P), np.concatenate(n), lines)
 
@@ -374,9 +382,9 @@ class UVLM:
                 F_a = F_G @ C_Ga
                 to_nodes(s.node_indices, x_a, F_a, inputs.R_a, F_nodes, M_nodes)
                 F_s += F_G.reshape(-1, 3).sum(axis=0)
-                M_s += C_Ga @ np.cross(x_a - p.ref_point_a, F_a).reshape(-1, 3).sum(axis=0)
+                M_s += C_Ga @ cross(x_a - p.ref_point_a, F_a).reshape(-1, 3).sum(axis=0)
             F_panels.append(panel_share(*(part[0] for part in parts)).reshape(-1, 3))
-            S_ref = s.ref_area or panel_normals_and_areas(g_new.X_a)[1].sum()
+            S_ref = s.ref_area or g_new.normal_area_a[1].sum()
             c_ref = s.ref_chord or S_ref / np.linalg.norm(g_new.X_a[0, -1] - g_new.X_a[0, 0])
             qS = 0.5 * inputs.rho * speed ** 2 * S_ref if speed > 0 else np.inf
             coeffs.append((F_s @ e_L / qS, F_s @ e_D / qS, F_s @ e_Y / qS, M_s @ C_Ga[:, 1] / (qS * c_ref)))
