@@ -3,13 +3,15 @@ SHARPy's static solve on the same lattice. Prints figures, asserts nothing.
 
 Lattice: AR 8, chord 1 m, 8 x 32 uniform panels, alpha 5 deg, V 10 m/s, a straight wake of
 ``--rows`` rows of c/M (default 100, cases/plate_steady.toml), finite (the fixed point of the time
-stepping) and semi-infinite. SHARPy 2.4 (``ic-sharpy`` on PyPI, not a dependency of sharpfmu: install
-it in a separate venv, e.g. ``python -m venv /work/venv-sharpy && /work/venv-sharpy/bin/pip install
-ic-sharpy``) is run in that interpreter (``--sharpy-python``) on the same vortex rings (SHARPy's grid zeta is its
-vortex grid with the collocation points at the ring centres: sharpfmu's ring corners and its
-collocation points at the panels' three-quarter chord are the same points): its StaticUvlm
-solver's call ``uvlmlib.vlm_solver`` with StaticUvlm's default settings (the C++ UVLM: influence matrix, solve, Kutta-Joukowski forces;
-no horseshoe, the same finite straight wake), with as many cores as numba has threads.
+stepping) and semi-infinite. SHARPy 2.4 (``ic-sharpy`` on PyPI, not a dependency of sharpfmu:
+install it in a separate venv, e.g. ``python -m venv /work/venv-sharpy &&
+/work/venv-sharpy/bin/pip install ic-sharpy``; its structural library wants the system's
+liblapack3 and libgfortran5) is run in that interpreter (``--sharpy-python``) on the same vortex
+rings (SHARPy's grid zeta is its vortex grid with the collocation points at the ring centres:
+sharpfmu's ring corners, with its collocation points at the panels' three-quarter chord, are the
+same points) and the same finite wake: the call its StaticUvlm solver makes,
+``uvlmlib.vlm_solver`` (the C++ UVLM: influence matrix, solve, forces) with StaticUvlm's
+default settings (no horseshoe), as many cores as numba has threads.
 
     python bench/bench_steady.py [--rows 100] [--sharpy-python /work/venv-sharpy/bin/python]
 """
@@ -73,7 +75,7 @@ def sharpfmu_steady(params, repeats):
     return best, out, model
 
 
-def sharpy_steady(python, model, rows, repeats):
+def sharpy_steady(python, model, repeats):
     """(best s, total force (3,) N) of SHARPy's static solve on the lattice and finite wake of ``model``."""
     g = model.state.geometry[0]
     u = np.broadcast_to(model.params.u_inf_G, g.ring_G.shape)
@@ -109,7 +111,7 @@ def main():
         print(f"  SHARPy: no interpreter {args.sharpy_python} (install ic-sharpy there; see the docstring)")
         return
     try:
-        seconds, F = sharpy_steady(args.sharpy_python, finite[2], args.rows, args.repeats)
+        seconds, F = sharpy_steady(args.sharpy_python, finite[2], args.repeats)
     except RuntimeError as error:
         print(f"  SHARPy failed: {error}")
         return

@@ -19,6 +19,52 @@ def test_segment_kernel_matches_closed_form():
     assert np.all(induced_velocity([[0, 0, 0.3], [0, 0, 5.0]], [[0, 0, -1]], [[0, 0, 1]], [1.0], 0.0) == 0.0)
 
 
+def test_collinear_pieces_induce_as_one_segment():
+    """Biot-Savart is additive along a line (v ~ e/h (cos theta_1 - cos theta_2) with the distance h and
+    the Vatistas factor the same for every piece): a straight wake of uniform strips (Wake.inducing: one
+    ring per strip) induces what its rows do, to round-off; a bent wake is not collapsed."""
+    from sharpfmu.uvlm.kernels import concat_segments, grid_segments
+    from sharpfmu.uvlm.wake import Wake
+    rows, te = 12, np.stack([np.zeros(5), np.linspace(-1.0, 1.0, 5), 0.1 * np.linspace(-1, 1, 5) ** 2], axis=-1)
+    wake = Wake.empty(rows, te)
+    wake.X_G[:] = te + np.arange(rows + 1)[:, None, None] * 0.3 * np.array([1.0, 0.05, 0.02])
+    wake.Gamma_w[:] = [0.7, 1.1, 0.9, 0.4]
+    wake.n_rows = rows
+    P = np.random.default_rng(3).normal(size=(40, 3))
+    X, G = wake.inducing
+    assert X.shape[0] == 2 and G.shape == (1, 4)
+    full = induced_velocity(P, *concat_segments(grid_segments(wake.active_corners, wake.active_Gamma)), 0.05)
+    collapsed = induced_velocity(P, *concat_segments(grid_segments(X, G)), 0.05)
+    assert np.abs(collapsed - full).max() < 1e-14 * np.abs(full).max()
+    wake.X_G[5, 2, 2] += 1e-6
+    assert wake.inducing[0].shape[0] == rows + 1
+
+
+def test_influence_from_lattice_lines_equals_ring_by_ring():
+    """A_b from every lattice line once with the rings on its two sides (kernels.ring_lines) equals the sum
+    over each ring's four segments (kernels.ring_segments) on a curved, twisted lattice, and a strip whose
+    rings share one column (the steady wake's E) leaves out its inner lines without changing the result."""
+    from sharpfmu.uvlm.kernels import normal_influence_matrix, ring_lines, ring_segments
+    i, j = np.meshgrid(np.arange(5), np.arange(7), indexing="ij")
+    X = np.stack([0.3 * i + 0.05 * j ** 1.5, 0.5 * j - 0.02 * i * j, 0.1 * np.sin(i + 0.3 * j)], axis=-1)
+    P = np.random.default_rng(4).normal(size=(24, 3))
+    n = np.random.default_rng(5).normal(size=(24, 3))
+    columns = np.arange(24).reshape(4, 6)
+    A, B, ring = ring_segments(X)
+    by_ring = normal_influence_matrix(P, n, A, B, ring, 24, 0.01)
+    A, B, plus, minus = ring_lines(X, columns)
+    assert A.shape[0] == 5 * 6 + 4 * 7
+    by_line = normal_influence_matrix(P, n, A, B, plus, 24, 0.01, column_minus=minus)
+    assert np.abs(by_line - by_ring).max() < 1e-14 * np.abs(by_ring).max()
+    strip = np.broadcast_to(columns[-1], (4, 6))
+    A, B, plus, minus = ring_lines(X, strip)
+    assert A.shape[0] == 2 * 6 + 4 * 7
+    merged = normal_influence_matrix(P, n, A, B, plus, 24, 0.01, column_minus=minus)
+    expected = np.zeros_like(by_ring)
+    expected[:, columns[-1]] = sum(by_ring[:, columns[r]] for r in range(4))
+    assert np.abs(merged - expected).max() < 1e-14 * np.abs(expected).max()
+
+
 @pytest.mark.parametrize("load_form", ["kutta_joukowski", "pressure"])
 def test_mapping_conserves_force_and_moment(load_form):
     """Nodal forces sum to the panel forces (UVLMOutputs.F_panel_G); nodal moments + R x F equal the

@@ -148,7 +148,7 @@ class UVLM:
         parts = []
         for w in wakes:
             if w.n_rows:
-                parts.extend(kernels.grid_segments(w.active_corners, w.active_Gamma))
+                parts.extend(kernels.grid_segments(*w.inducing))
         return kernels.concat_segments(parts)
 
     def _lu_factors(self, geometry):
@@ -229,8 +229,9 @@ class UVLM:
             w.shed(v * dt, g.ring_G[-1], G)
         geometry_solve = [interpolate_geometry(g0, g1, self.params.epsilon)
                           for g0, g1 in zip(old.geometry, geometry_new)]
-        velocities = self.collocation_velocities(new, geometry_solve, u_G)
-        P, n, V_kin, u_w = velocities
+        midpoints = self._segment_midpoints(geometry_solve) if self.params.load_form == "kutta_joukowski" else None
+        velocities = self.collocation_velocities(new, geometry_solve, u_G, midpoints)
+        P, n, V_kin, u_w = velocities[:4]
         rhs = -np.sum(n * (V_kin + u_w), axis=-1)
         lu = self._lu_factors(geometry_solve)
         with _BLAS.limit(limits=1, user_api="blas"):
@@ -244,14 +245,22 @@ class UVLM:
         self.state = new
         return outputs
 
-    def collocation_velocities(self, state, geometry, u_G):
+    def collocation_velocities(self, state, geometry, u_G, midpoints=None):
         """Collocation points, normals, V_kin and wake-induced velocity (n_panels, 3), G, of the
         solve lattice ``geometry`` with the kinematic velocities of ``state.geometry`` in the
-        free stream ``u_G`` (3,) m/s, G (u_inf_G + the uniform gust)."""
+        free stream ``u_G`` (3,) m/s, G (u_inf_G + the uniform gust). With ``midpoints`` (n, 3) also
+        the wake-induced velocity there, from the same kernel call, as a fifth item."""
         P, V_kin = self._kinematic_velocity(geometry, state.geometry, state.t, u_G)
         n = np.concatenate([g.normal_area_G[0].reshape(-1, 3) for g in geometry])
-        A, B, G = self._wake_segments(state.wakes)
-        return P, n, V_kin, kernels.induced_velocity(P, A, B, G, self.params.core_radius)
+        targets = P if midpoints is None else np.concatenate([P, midpoints])
+        u_w = kernels.induced_velocity(targets, *self._wake_segments(state.wakes), self.params.core_radius)
+        return (P, n, V_kin, u_w) if midpoints is None else (P, n, V_kin, u_w[:len(P)], u_w[len(P):])
+
+    @staticmethod
+    def _segment_midpoints(geometry):
+        """Midpoints (n_segments, 3), G, of the bound segments that carry a Kutta-Joukowski force on the
+        lattice ``geometry`` (loads.bound_segments, per surface spanwise then chordwise)."""
+        return np.concatenate([x.reshape(-1, 3) for g in geometry for x in bound_segments(g.ring_G)[::2]])
 
     def solve_steady(self, inputs, dt, relax_iterations=None, relaxation=1.0):
         """Steady solution: wake of wake_rows rows (length |V| dt each) along the relative flow.
@@ -345,14 +354,15 @@ class UVLM:
 
     def _solve_steady_circulation(self, state, geometry, u_G):
         """(A_b + A_w E) Gamma_b = -n . V_kin (free stream u_G) with every wake strip at its
-        trailing-edge Gamma."""
+        trailing-edge Gamma (a strip of straight sides as one ring: Wake.straight_strips)."""
         P, V_kin = self._kinematic_velocity(geometry, geometry, state.t, u_G)
         n = np.concatenate([g.normal_area_G[0].reshape(-1, 3) for g in geometry])
         lines = []
         for s, g, w, off in zip(self.params.surfaces, geometry, state.wakes, self._offsets[:-1]):
             panels = off + np.arange(s.M * s.N).reshape(s.M, s.N)
+            X_w = w.straight_strips()
             lines += [kernels.ring_lines(g.ring_G, panels),
-                      kernels.ring_lines(w.X_G, np.broadcast_to(panels[-1], w.Gamma_w.shape))]
+                      kernels.ring_lines(X_w, np.broadcast_to(panels[-1], (X_w.shape[0] - 1, s.N)))]
         matrix = self._influence(P, n, lines)
         with _BLAS.limit(limits=1, user_api="blas"):
             state.Gamma_b = np.linalg.solve(matrix, -np.sum(n * V_kin, axis=-1))
@@ -400,7 +410,7 @@ class UVLM:
     def _pressure_loads(self, state, geometry, inputs, velocities):
         """Per surface [(F_G (M, N, 3), x_a, panel_loads_to_nodes)]: Eqs. 7-9 on the lattice ``geometry``,
         forces at the leading ring segments of the state's lattice."""
-        P, _, V_kin, u_w = velocities
+        P, _, V_kin, u_w = velocities[:4]
         # q*: wake + streamwise bound segments + trailing-edge segment (Eq. 9)
         parts = []
         for g, G in zip(geometry, self._split(state.Gamma_b)):
@@ -418,27 +428,26 @@ class UVLM:
             out.append([(F_G, panel_frames(g_new.X_a, g_new.ring_a)[4], panel_loads_to_nodes)])
         return out
 
-    def segment_velocities(self, state, geometry, u_G):
+    def segment_velocities(self, state, geometry, u_G, u_wake=None):
         """Local velocity (n_segments, 3) [m/s, G] at the midpoints of the bound segments that carry a
-        Kutta-Joukowski force (loads.bound_segments, per surface spanwise then chordwise, surfaces
-        concatenated) on the lattice ``geometry``: u_G + prescribed gust - lattice velocity (of
-        state.geometry) + the velocity induced by every bound and wake segment of ``state``."""
-        mids, V_kin = [], []
-        for g, g_new in zip(geometry, state.geometry):
-            x_span, _, x_chord, _ = bound_segments(g.ring_G)
-            v_span, _, v_chord, _ = bound_segments(g_new.ring_velocity_G)
-            mids += [x_span.reshape(-1, 3), x_chord.reshape(-1, 3)]
-            V_kin += [v_span.reshape(-1, 3), v_chord.reshape(-1, 3)]
-        P = np.concatenate(mids)
-        A, B, G = kernels.concat_segments([self._bound_segments(geometry, state.Gamma_b),
-                                           self._wake_segments(state.wakes)])
-        return (kernels.induced_velocity(P, A, B, G, self.params.core_radius) + u_G
-                + gust_velocity_G(self.params.gusts, P, state.t, self.params.u_inf_G) - np.concatenate(V_kin))
+        Kutta-Joukowski force (``_segment_midpoints``) on the lattice ``geometry``: u_G + prescribed gust -
+        lattice velocity (of state.geometry) + the velocity induced by every bound and wake segment of
+        ``state`` (the wake's given as ``u_wake`` if known)."""
+        P = self._segment_midpoints(geometry)
+        V_kin = np.concatenate([v.reshape(-1, 3) for g in state.geometry
+                                for v in bound_segments(g.ring_velocity_G)[::2]])
+        parts = [self._bound_segments(geometry, state.Gamma_b)]
+        if u_wake is None:
+            parts.append(self._wake_segments(state.wakes))
+            u_wake = 0.0
+        u = kernels.induced_velocity(P, *kernels.concat_segments(parts), self.params.core_radius) + u_wake
+        return u + u_G + gust_velocity_G(self.params.gusts, P, state.t, self.params.u_inf_G) - V_kin
 
     def _kutta_joukowski_loads(self, state, geometry, inputs, velocities):
         """Per surface [(F_span, x_a, panel_loads_to_nodes), (F_chord, x_a, line_loads_to_nodes)]: the
         Kutta-Joukowski form (loads.py) on the lattice ``geometry``, points of the state's lattice."""
-        V = self.segment_velocities(state, geometry, self.params.u_inf_G + inputs.v_gust_G)
+        V = self.segment_velocities(state, geometry, self.params.u_inf_G + inputs.v_gust_G,
+                                    None if velocities is None else velocities[4])
         out, k = [], 0
         for s, g, g_new, G, Gd in zip(self.params.surfaces, geometry, state.geometry, self._split(state.Gamma_b),
                                       self._split(state.Gamma_b_dot)):

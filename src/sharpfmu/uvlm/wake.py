@@ -5,10 +5,18 @@ ring trailing edge of the surface; shedding moves every line one place downstrea
 (convected by V dt, Eq. 4), copies the trailing-edge bound circulation into row 0
 (Eq. 6, Kelvin) and drops the oldest row when the wake is full (truncation). Memory
 is (rows + 1) (N + 1) corners per surface whatever the number of steps.
+
+A wake whose strips each carry one circulation along straight sides (the steady wake, and the
+wake of a steady flight) induces as one ring per strip: the lines between its rows carry no
+circulation and the pieces of a straight side add up to one segment (the Biot-Savart law of a
+straight segment, also with the core of kernels.py, is additive along its line). ``inducing``
+gives that grid; the corners kept are unchanged.
 """
 from dataclasses import dataclass
 
 import numpy as np
+
+STRAIGHT = 1e-13  # a side is straight when no corner lies farther than this x its length from it
 
 
 @dataclass
@@ -31,6 +39,26 @@ class Wake:
     @property
     def active_Gamma(self):
         return self.Gamma_w[:self.n_rows]
+
+    def straight_strips(self):
+        """The active corners, or only their first and last lines when the side lines of every strip are
+        straight (then one ring per strip spans the wake)."""
+        X = self.active_corners
+        if X.shape[0] < 3:
+            return X
+        side = X[-1] - X[0]
+        off_line = np.linalg.norm(np.cross(X[1:-1] - X[0], side), axis=-1)
+        return X[[0, -1]] if np.all(off_line <= STRAIGHT * np.sum(side * side, axis=-1)) else X
+
+    @property
+    def inducing(self):
+        """(corners, Gamma) of rings that induce as the active wake: one ring per strip when every strip
+        has one circulation and straight sides (``straight_strips``), else the active rings."""
+        G = self.active_Gamma
+        if G.shape[0] < 2 or np.any(G != G[0]):
+            return self.active_corners, G
+        X = self.straight_strips()
+        return X, G[:X.shape[0] - 1]
 
     def shed(self, displacement, trailing_edge_G, Gamma_te):
         """One step: lines move by displacement (n_rows+1, N+1, 3), new line 0, new row 0 = Gamma_te."""
