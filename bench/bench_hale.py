@@ -22,6 +22,7 @@ import tempfile
 import time
 from dataclasses import replace
 
+import numba
 import numpy as np
 
 from sharpfmu.master.build import build_case
@@ -99,6 +100,8 @@ def main():
     p.add_argument("--sigma", type=float, default=0.2, help="stiffness parameter of the wing")
     p.add_argument("--uvlm-threads", type=int, default=0, help="uvlm FMU parameter threads (0: all cores)")
     p.add_argument("--uvlm-parts", action="store_true", help="only the UVLM step on the trimmed lattice, per part")
+    p.add_argument("--numba-threads", type=int, default=0,
+                   help="numba threads of --uvlm-parts (0: all; 1: no OpenMP workers spinning in the CPU time)")
     args = p.parse_args()
     case = load_case(CASE)
     t0 = time.perf_counter()
@@ -106,8 +109,11 @@ def main():
     print(f"nonlinear trim at sigma = {args.sigma:g}: {time.perf_counter() - t0:.2f} s, "
           f"z_tip / B = {trimmed.z_tip / trimmed.B:.4f}")
     if args.uvlm_parts:
+        if args.numba_threads:
+            numba.set_num_threads(args.numba_threads)
         wall, cpu, parts = uvlm_parts(case, trimmed, args.steps)
-        print(f"uvlm step alone, prescribed wake, {args.steps} steps: {wall:.2f} ms/step wall, {cpu:.2f} ms/step CPU; "
+        print(f"uvlm step alone, prescribed wake, {args.steps} steps, {numba.get_num_threads()} numba threads: "
+              f"{wall:.2f} ms/step wall, {cpu:.2f} ms/step CPU; "
               f"CPU per part (cProfile shares scaled to the CPU time):")
         for name, ms in parts.items():
             print(f"  {name:38s} {ms:7.2f} ms  {100 * ms / cpu:5.1f} %")

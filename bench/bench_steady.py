@@ -11,7 +11,8 @@ rings (SHARPy's grid zeta is its vortex grid with the collocation points at the 
 sharpfmu's ring corners, with its collocation points at the panels' three-quarter chord, are the
 same points) and the same finite wake: the call its StaticUvlm solver makes,
 ``uvlmlib.vlm_solver`` (the C++ UVLM: influence matrix, solve, forces) with StaticUvlm's
-default settings (no horseshoe), as many cores as numba has threads.
+default settings (no horseshoe; and with its horseshoe wake, one row to the semi-infinite wake's
+last line, beside sharpfmu's semi-infinite wake), as many cores as numba has threads.
 
     python bench/bench_steady.py [--rows 100] [--sharpy-python /work/venv-sharpy/bin/python]
 """
@@ -46,8 +47,8 @@ ts = AeroTimeStepInfo(np.array([[zeta.shape[1] - 1, zeta.shape[2] - 1]]),
                       np.array([[zeta_star.shape[1] - 1, zeta_star.shape[2] - 1]]))
 ts.zeta[0][:], ts.zeta_star[0][:], ts.u_ext[0][:] = zeta, zeta_star, u
 # StaticUvlm's defaults (solvers/staticuvlm.py; importing it loads the structural library too)
-settings = dict(horseshoe=False, nonlifting_body_interactions=False, only_nonlifting=False, phantom_wing_test=False,
-                num_cores=a["cores"], n_rollup=0, rollup_dt=0.1, rollup_aic_refresh=1, rollup_tolerance=1e-4,
+settings = dict(horseshoe=a["horseshoe"], nonlifting_body_interactions=False, only_nonlifting=False,
+                phantom_wing_test=False, num_cores=a["cores"], n_rollup=0, rollup_dt=0.1, rollup_aic_refresh=1, rollup_tolerance=1e-4,
                 iterative_solver=False, iterative_tol=1e-4, iterative_precond=False, rho=a["rho"],
                 vortex_radius=1e-6, vortex_radius_wake_ind=1e-6, rbm_vel_g=np.zeros(6), centre_rot_g=np.zeros(3),
                 ignore_first_x_nodes_in_force_calculation=0)
@@ -75,12 +76,13 @@ def sharpfmu_steady(params, repeats):
     return best, out, model
 
 
-def sharpy_steady(python, model, repeats):
-    """(best s, total force (3,) N) of SHARPy's static solve on the lattice and finite wake of ``model``."""
-    g = model.state.geometry[0]
+def sharpy_steady(python, model, repeats, horseshoe=False):
+    """(best s, total force (3,) N) of SHARPy's static solve on the lattice and wake of ``model``
+    (``horseshoe``: one wake row, from the trailing edge to the last line of the model's wake)."""
+    g, X_w = model.state.geometry[0], model.state.wakes[0].X_G
     u = np.broadcast_to(model.params.u_inf_G, g.ring_G.shape)
-    args = dict(zeta=g.ring_G.tolist(), zeta_star=model.state.wakes[0].X_G.tolist(), u=u.tolist(),
-                rho=model.params.rho, cores=numba.get_num_threads(), repeats=repeats)
+    args = dict(zeta=g.ring_G.tolist(), zeta_star=(X_w[[0, -1]] if horseshoe else X_w).tolist(), u=u.tolist(),
+                rho=model.params.rho, cores=numba.get_num_threads(), repeats=repeats, horseshoe=horseshoe)
     run = subprocess.run([python, "-c", SHARPY], input=json.dumps(args), capture_output=True, text=True,
                          env={k: v for k, v in os.environ.items() if k != "PYTHONPATH"})
     if run.returncode:
@@ -100,23 +102,24 @@ def main():
           f"alpha {np.degrees(ALPHA):g} deg, {args.rows} wake rows of c/M (best of {args.repeats})")
     qS = 0.5 * 1.225 * V ** 2 * SPAN * CHORD
     e_L = np.array([-np.sin(ALPHA), 0.0, np.cos(ALPHA)])
-    finite = None
+    ours = {}
     for wake in ("finite", "semi_infinite"):
         params = replace(wing_params(M, N, args.rows), steady_wake=wake)
         seconds, out, model = sharpfmu_steady(params, args.repeats)
         print(f"  sharpfmu, {wake:13s} wake: {1e3 * seconds:7.2f} ms, CL {out.CL[0]:.6f}, CDi {out.CDi[0]:.7f}")
-        if wake == "finite":
-            finite = (seconds, out, model)
+        ours[wake] = (seconds, model)
     if not os.path.exists(args.sharpy_python):
         print(f"  SHARPy: no interpreter {args.sharpy_python} (install ic-sharpy there; see the docstring)")
         return
-    try:
-        seconds, F = sharpy_steady(args.sharpy_python, finite[2], args.repeats)
-    except RuntimeError as error:
-        print(f"  SHARPy failed: {error}")
-        return
-    print(f"  SHARPy 2.4 uvlmlib.vlm_solver, finite wake: {1e3 * seconds:7.2f} ms, CL {F @ e_L / qS:.6f}")
-    print(f"  ratio SHARPy / sharpfmu (finite wake): {seconds / finite[0]:.2f}")
+    for wake, horseshoe in (("finite", False), ("semi_infinite", True)):
+        try:
+            seconds, F = sharpy_steady(args.sharpy_python, ours[wake][1], args.repeats, horseshoe)
+        except RuntimeError as error:
+            print(f"  SHARPy failed: {error}")
+            return
+        name = "horseshoe" if horseshoe else "finite wake"
+        print(f"  SHARPy 2.4 uvlmlib.vlm_solver, {name}: {1e3 * seconds:7.2f} ms, "
+              f"CL {F @ e_L / qS:.6f}; SHARPy / sharpfmu ({wake}) {seconds / ours[wake][0]:.2f}")
 
 
 if __name__ == "__main__":

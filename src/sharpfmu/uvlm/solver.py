@@ -224,7 +224,7 @@ class UVLM:
         V_w = self._wake_corner_velocity(old, u_G)
         Gamma_te = [G[-1].copy() for G in self._split(old.Gamma_b)]
         new = UVLMState(t=float(t + dt), Gamma_b=old.Gamma_b.copy(), Gamma_b_dot=old.Gamma_b_dot.copy(),
-                        wakes=copy.deepcopy(old.wakes), geometry=geometry_new)
+                        wakes=[w.copy() for w in old.wakes], geometry=geometry_new)
         for w, v, g, G in zip(new.wakes, V_w, geometry_new, Gamma_te):
             w.shed(v * dt, g.ring_G[-1], G)
         geometry_solve = [interpolate_geometry(g0, g1, self.params.epsilon)

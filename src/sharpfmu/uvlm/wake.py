@@ -32,6 +32,10 @@ class Wake:
         X[0] = trailing_edge_G
         return cls(X_G=X, Gamma_w=np.zeros((rows, trailing_edge_G.shape[0] - 1)))
 
+    def copy(self):
+        """An independent copy (the arrays copied)."""
+        return Wake(X_G=self.X_G.copy(), Gamma_w=self.Gamma_w.copy(), n_rows=self.n_rows)
+
     @property
     def active_corners(self):
         return self.X_G[:self.n_rows + 1]
