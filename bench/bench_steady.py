@@ -48,7 +48,8 @@ ts = AeroTimeStepInfo(np.array([[zeta.shape[1] - 1, zeta.shape[2] - 1]]),
 ts.zeta[0][:], ts.zeta_star[0][:], ts.u_ext[0][:] = zeta, zeta_star, u
 # StaticUvlm's defaults (solvers/staticuvlm.py; importing it loads the structural library too)
 settings = dict(horseshoe=a["horseshoe"], nonlifting_body_interactions=False, only_nonlifting=False,
-                phantom_wing_test=False, num_cores=a["cores"], n_rollup=0, rollup_dt=0.1, rollup_aic_refresh=1, rollup_tolerance=1e-4,
+                phantom_wing_test=False, num_cores=a["cores"], n_rollup=0, rollup_dt=0.1, rollup_aic_refresh=1,
+                rollup_tolerance=1e-4,
                 iterative_solver=False, iterative_tol=1e-4, iterative_precond=False, rho=a["rho"],
                 vortex_radius=1e-6, vortex_radius_wake_ind=1e-6, rbm_vel_g=np.zeros(6), centre_rot_g=np.zeros(3),
                 ignore_first_x_nodes_in_force_calculation=0)

@@ -16,8 +16,7 @@ from functools import cached_property
 import numba as nb
 import numpy as np
 
-from sharpfmu.common import crv_kernels as crv
-from sharpfmu.common.rotations import crv_to_rotation, quat_to_rotation
+from sharpfmu.common.rotations import crv_to_rotation, quat_to_rotation, section_velocities
 from sharpfmu.uvlm.params import Surface
 
 
@@ -195,44 +194,46 @@ def panel_normals_and_areas(X):
 
 
 @nb.njit(cache=True)
-def _corners(xi, R_a, Psi, R_a_dot, Psi_dot, v_a, omega_a, C_Ga, p_G, X_a, X_G, X_dot_G, ring_a, ring_G):
+def _corners(xi, R_a, C_aB, V_a, Omega_B, C_Ga, p_G, X_a, X_G, X_dot_G, ring_a, ring_G):
     """Eqs. 33-34 at every corner of one surface, in place: X_a = R_a + C^{aB} xi,
-    X_dot_a = V_a + C^{aB} (Omega_B x xi) (V_a, Omega_B of Eq. 14), their G components, and the ring
-    corners (the quarter-panel shift of ``ring_corners``). xi (N+1, M+1, 3), nodal fields (N+1, 3),
-    outputs (M+1, N+1, 3); real or complex (the linear UVLM's complex step)."""
+    X_dot_a = V_a + C^{aB} (Omega_B x xi), their G components, and the ring corners (the quarter-panel
+    shift of ``ring_corners``). xi (N+1, M+1, 3), the section quantities of Eq. 14 at the surface's
+    nodes (N+1, ...), outputs (M+1, N+1, 3); real or complex (the linear UVLM's complex step)."""
     M = xi.shape[1] - 1
     for j in range(xi.shape[0]):
-        psi = (Psi[j, 0], Psi[j, 1], Psi[j, 2])
-        R = (R_a[j, 0], R_a[j, 1], R_a[j, 2])
-        co = crv.coefficients(psi)
-        omega = (omega_a[0], omega_a[1], omega_a[2])
-        R_dot = (R_a_dot[j, 0], R_a_dot[j, 1], R_a_dot[j, 2])
-        V_a = crv.add(crv.add(R_dot, crv.cross(omega, R)), (v_a[0], v_a[1], v_a[2]))
-        Omega_B = crv.section_velocities(co, psi, R, R_dot, (Psi_dot[j, 0], Psi_dot[j, 1], Psi_dot[j, 2]),
-                                         (v_a[0], v_a[1], v_a[2]), omega)[1]
+        w0, w1, w2 = Omega_B[j, 0], Omega_B[j, 1], Omega_B[j, 2]
         for m in range(M + 1):
-            x = (xi[j, m, 0], xi[j, m, 1], xi[j, m, 2])
-            Xa = crv.add(R, crv.rot(co, psi, x))
-            Xd = crv.add(V_a, crv.rot(co, psi, crv.cross(Omega_B, x)))
+            x0, x1, x2 = xi[j, m, 0], xi[j, m, 1], xi[j, m, 2]
+            y0, y1, y2 = w1 * x2 - w2 * x1, w2 * x0 - w0 * x2, w0 * x1 - w1 * x0
             for i in range(3):
-                X_a[m, j, i] = Xa[i]
-                X_G[m, j, i] = p_G[i] + C_Ga[i, 0] * Xa[0] + C_Ga[i, 1] * Xa[1] + C_Ga[i, 2] * Xa[2]
-                X_dot_G[m, j, i] = C_Ga[i, 0] * Xd[0] + C_Ga[i, 1] * Xd[1] + C_Ga[i, 2] * Xd[2]
-    for X, ring in ((X_a, ring_a), (X_G, ring_G)):
-        for m in range(M):
-            ring[m] = 0.75 * X[m] + 0.25 * X[m + 1]
-        ring[M] = 1.25 * X[M] - 0.25 * X[M - 1]
+                X_a[m, j, i] = R_a[j, i] + C_aB[j, i, 0] * x0 + C_aB[j, i, 1] * x1 + C_aB[j, i, 2] * x2
+                X_dot_G[m, j, i] = V_a[j, i] + C_aB[j, i, 0] * y0 + C_aB[j, i, 1] * y1 + C_aB[j, i, 2] * y2
+            for i in range(3):
+                X_G[m, j, i] = (p_G[i] + C_Ga[i, 0] * X_a[m, j, 0] + C_Ga[i, 1] * X_a[m, j, 1]
+                                + C_Ga[i, 2] * X_a[m, j, 2])
+            d0, d1, d2 = X_dot_G[m, j, 0], X_dot_G[m, j, 1], X_dot_G[m, j, 2]
+            for i in range(3):
+                X_dot_G[m, j, i] = C_Ga[i, 0] * d0 + C_Ga[i, 1] * d1 + C_Ga[i, 2] * d2
+    for m in range(M + 1):
+        lo, hi, a, b = (m, m + 1, 0.75, 0.25) if m < M else (M, M - 1, 1.25, -0.25)
+        for j in range(xi.shape[0]):
+            for i in range(3):
+                ring_a[m, j, i] = a * X_a[lo, j, i] + b * X_a[hi, j, i]
+                ring_G[m, j, i] = a * X_G[lo, j, i] + b * X_G[hi, j, i]
 
 
-def surface_geometry(surface, inputs, R0_a, xi=None):
+def surface_geometry(surface, inputs, R0_a, xi=None, sections=None):
     """SurfaceGeometry from validated UVLMInputs (Eqs. 33-34 with the velocities of Eq. 14); R0_a reference
-    nodes; xi the surface's section points (default ``deflected_xi`` at the inputs' deflection). Complex
-    inputs give a complex lattice (complex step)."""
+    nodes; xi the surface's section points (default ``deflected_xi`` at the inputs' deflection); sections
+    ``rotations.section_velocities`` of all nodes if known. Complex inputs give a complex lattice (complex step)."""
     nodes = surface.node_indices
     if xi is None:
         xi = deflected_xi(surface, inputs.delta[surface.control_index] if surface.control_index >= 0 else 0.0, R0_a)
-    fields = (xi, inputs.R_a[nodes], inputs.Psi[nodes], inputs.R_a_dot[nodes], inputs.Psi_dot[nodes], inputs.v_a,
-              inputs.omega_a, quat_to_rotation(inputs.quat), inputs.p_G)
+    if sections is None:
+        sections = section_velocities(inputs.Psi, inputs.R_a, inputs.R_a_dot, inputs.Psi_dot, inputs.v_a,
+                                      inputs.omega_a)
+    C_aB, V_a, _, Omega_B = (f[nodes] for f in sections)
+    fields = (xi, inputs.R_a[nodes], C_aB, V_a, Omega_B, quat_to_rotation(inputs.quat), inputs.p_G)
     dtype = np.result_type(*fields, float)
     out = [np.empty((xi.shape[1], xi.shape[0], 3), dtype) for _ in range(5)]
     _corners(*(np.ascontiguousarray(f, dtype=dtype) for f in fields), *out)
@@ -259,24 +260,36 @@ def _defects(X, min_area, bad):
     ``panel_normals_and_areas``); bad[2]: n . n of the next chordwise or spanwise panel <= 0."""
     M, N = X.shape[0] - 1, X.shape[1] - 1
     n = np.zeros((M, N, 3))
-    corner = np.empty((4, 3))
+    e = np.empty((4, 3))
     for m in range(M):
         for j in range(N):
-            c = np.cross(X[m + 1, j + 1] - X[m, j], X[m, j + 1] - X[m + 1, j])
-            area2 = np.sqrt(np.sum(c * c))
+            for i in range(3):
+                e[0, i] = X[m + 1, j, i] - X[m, j, i]
+                e[1, i] = X[m + 1, j + 1, i] - X[m + 1, j, i]
+                e[2, i] = X[m, j + 1, i] - X[m + 1, j + 1, i]
+                e[3, i] = X[m, j, i] - X[m, j + 1, i]
+            # the diagonals' cross product (e0 + e1) x (e1 + e2): twice the area along n
+            a0, a1, a2 = e[0, 0] + e[1, 0], e[0, 1] + e[1, 1], e[0, 2] + e[1, 2]
+            b0, b1, b2 = e[1, 0] + e[2, 0], e[1, 1] + e[2, 1], e[1, 2] + e[2, 2]
+            c0, c1, c2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+            area2 = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
             bad[0, m, j] = 0.5 * area2 <= min_area
             if area2 > 0:
-                n[m, j] = c / area2
-            corner[0], corner[1], corner[2], corner[3] = X[m, j], X[m + 1, j], X[m + 1, j + 1], X[m, j + 1]
+                n[m, j, 0], n[m, j, 1], n[m, j, 2] = c0 / area2, c1 / area2, c2 / area2
             for k in range(4):
-                turn = np.cross(corner[(k + 1) % 4] - corner[k], corner[(k + 2) % 4] - corner[(k + 1) % 4])
-                if np.sum(turn * n[m, j]) <= 0.0:
-                    bad[1, m, j] = True
+                p0, p1, p2 = e[k, 0], e[k, 1], e[k, 2]
+                q0, q1, q2 = e[(k + 1) % 4, 0], e[(k + 1) % 4, 1], e[(k + 1) % 4, 2]
+                turn = ((p1 * q2 - p2 * q1) * n[m, j, 0] + (p2 * q0 - p0 * q2) * n[m, j, 1]
+                        + (p0 * q1 - p1 * q0) * n[m, j, 2])
+                bad[1, m, j] |= turn <= 0.0
     for m in range(M):
         for j in range(N):
-            if (m < M - 1 and np.sum(n[m + 1, j] * n[m, j]) <= 0.0) or (
-                    j < N - 1 and np.sum(n[m, j + 1] * n[m, j]) <= 0.0):
-                bad[2, m, j] = True
+            chordwise = spanwise = 1.0
+            if m < M - 1:
+                chordwise = n[m + 1, j, 0] * n[m, j, 0] + n[m + 1, j, 1] * n[m, j, 1] + n[m + 1, j, 2] * n[m, j, 2]
+            if j < N - 1:
+                spanwise = n[m, j + 1, 0] * n[m, j, 0] + n[m, j + 1, 1] * n[m, j, 1] + n[m, j + 1, 2] * n[m, j, 2]
+            bad[2, m, j] = chordwise <= 0.0 or spanwise <= 0.0
 
 
 def _refuse(surface, what, bad):

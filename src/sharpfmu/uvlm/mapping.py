@@ -16,9 +16,14 @@ def _accumulate(nodes, x_a, F_a, weight, R_a, F_nodes_a, M_nodes_a):
     """F_nodes_a[nodes[p]] += weight F_a[p] and M_nodes_a[nodes[p]] += (x_a[p] - R_a[nodes[p]]) x weight F_a[p]."""
     for p in range(nodes.shape[0]):
         k = nodes[p]
-        f = weight * F_a[p]
-        F_nodes_a[k] += f
-        M_nodes_a[k] += np.cross(x_a[p] - R_a[k], f)
+        f0, f1, f2 = weight * F_a[p, 0], weight * F_a[p, 1], weight * F_a[p, 2]
+        r0, r1, r2 = x_a[p, 0] - R_a[k, 0], x_a[p, 1] - R_a[k, 1], x_a[p, 2] - R_a[k, 2]
+        F_nodes_a[k, 0] += f0
+        F_nodes_a[k, 1] += f1
+        F_nodes_a[k, 2] += f2
+        M_nodes_a[k, 0] += r1 * f2 - r2 * f1
+        M_nodes_a[k, 1] += r2 * f0 - r0 * f2
+        M_nodes_a[k, 2] += r0 * f1 - r1 * f0
 
 
 def _add(nodes, x_a, F_a, R_a, F_nodes_a, M_nodes_a, weight=1.0):
