@@ -13,6 +13,7 @@ lie at the panel three-quarter chord, mid-span. Grids are (M+1, N+1, 3).
 from dataclasses import dataclass
 from functools import cached_property
 
+import numba as nb
 import numpy as np
 
 from sharpfmu.common.rotations import crv_to_rotation, quat_to_rotation, section_velocities
@@ -135,6 +136,11 @@ class SurfaceGeometry:
     ring_G: np.ndarray
 
     @cached_property
+    def normal_area_a(self):
+        """Panel unit normals (M, N, 3) in a and areas (M, N) [m^2]."""
+        return panel_normals_and_areas(self.X_a)
+
+    @cached_property
     def normal_area_G(self):
         """Panel unit normals (M, N, 3) in G and areas (M, N) [m^2]."""
         return panel_normals_and_areas(self.X_G)
@@ -171,55 +177,119 @@ def vector_norm(x):
     return np.sqrt(np.sum(x * x, axis=-1))
 
 
+def cross(a, b):
+    """a x b over the last axis, broadcasting (np.cross costs more than the product on small stacks)."""
+    return np.stack(np.broadcast_arrays(a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                                        a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                                        a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]), axis=-1)
+
+
 def panel_normals_and_areas(X):
     """Unit normals (M, N, 3), along tau_chord x tau_span, and areas (M, N) of a corner grid."""
     d1 = X[1:, 1:] - X[:-1, :-1]
     d2 = X[:-1, 1:] - X[1:, :-1]
-    c = np.cross(d1, d2)
+    c = cross(d1, d2)
     area2 = vector_norm(c)
     return c / np.where(np.real(area2) > 0, area2, 1.0)[..., None], 0.5 * area2
 
 
-def surface_geometry(surface, inputs, R0_a):
-    """SurfaceGeometry from validated UVLMInputs (Eqs. 33-34 with the velocities of Eq. 14); R0_a reference nodes."""
+@nb.njit(cache=True)
+def _corners(xi, R_a, C_aB, V_a, Omega_B, C_Ga, p_G, X_a, X_G, X_dot_G, ring_a, ring_G):
+    """Eqs. 33-34 at every corner of one surface, in place: X_a = R_a + C^{aB} xi,
+    X_dot_a = V_a + C^{aB} (Omega_B x xi), their G components, and the ring corners (the quarter-panel
+    shift of ``ring_corners``). xi (N+1, M+1, 3), the section quantities of Eq. 14 at the surface's
+    nodes (N+1, ...), outputs (M+1, N+1, 3); real or complex (the linear UVLM's complex step)."""
+    M = xi.shape[1] - 1
+    for j in range(xi.shape[0]):
+        w0, w1, w2 = Omega_B[j, 0], Omega_B[j, 1], Omega_B[j, 2]
+        for m in range(M + 1):
+            x0, x1, x2 = xi[j, m, 0], xi[j, m, 1], xi[j, m, 2]
+            y0, y1, y2 = w1 * x2 - w2 * x1, w2 * x0 - w0 * x2, w0 * x1 - w1 * x0
+            for i in range(3):
+                X_a[m, j, i] = R_a[j, i] + C_aB[j, i, 0] * x0 + C_aB[j, i, 1] * x1 + C_aB[j, i, 2] * x2
+                X_dot_G[m, j, i] = V_a[j, i] + C_aB[j, i, 0] * y0 + C_aB[j, i, 1] * y1 + C_aB[j, i, 2] * y2
+            for i in range(3):
+                X_G[m, j, i] = (p_G[i] + C_Ga[i, 0] * X_a[m, j, 0] + C_Ga[i, 1] * X_a[m, j, 1]
+                                + C_Ga[i, 2] * X_a[m, j, 2])
+            d0, d1, d2 = X_dot_G[m, j, 0], X_dot_G[m, j, 1], X_dot_G[m, j, 2]
+            for i in range(3):
+                X_dot_G[m, j, i] = C_Ga[i, 0] * d0 + C_Ga[i, 1] * d1 + C_Ga[i, 2] * d2
+    for m in range(M + 1):
+        lo, hi, a, b = (m, m + 1, 0.75, 0.25) if m < M else (M, M - 1, 1.25, -0.25)
+        for j in range(xi.shape[0]):
+            for i in range(3):
+                ring_a[m, j, i] = a * X_a[lo, j, i] + b * X_a[hi, j, i]
+                ring_G[m, j, i] = a * X_G[lo, j, i] + b * X_G[hi, j, i]
+
+
+def surface_geometry(surface, inputs, R0_a, xi=None, sections=None):
+    """SurfaceGeometry from validated UVLMInputs (Eqs. 33-34 with the velocities of Eq. 14); R0_a reference
+    nodes; xi the surface's section points (default ``deflected_xi`` at the inputs' deflection); sections
+    ``rotations.section_velocities`` of all nodes if known. Complex inputs give a complex lattice (complex step)."""
     nodes = surface.node_indices
-    delta = inputs.delta[surface.control_index] if surface.control_index >= 0 else 0.0
-    xi = deflected_xi(surface, delta, R0_a)
-    C_aB, V_a, _, Omega_B = section_velocities(inputs.Psi[nodes], inputs.R_a[nodes], inputs.R_a_dot[nodes],
-                                               inputs.Psi_dot[nodes], inputs.v_a, inputs.omega_a)
-    X_a = inputs.R_a[nodes][:, None, :] + np.einsum("nij,nmj->nmi", C_aB, xi)
-    X_dot_a = V_a[:, None, :] + np.einsum("nij,nmj->nmi", C_aB, np.cross(Omega_B[:, None, :], xi))
-    C_Ga = quat_to_rotation(inputs.quat)
-    X_a = X_a.transpose(1, 0, 2)
-    X_G = inputs.p_G + X_a @ C_Ga.T
-    X_dot_G = X_dot_a.transpose(1, 0, 2) @ C_Ga.T
-    return SurfaceGeometry(X_a=X_a, X_G=X_G, X_dot_G=X_dot_G, ring_a=ring_corners(X_a), ring_G=ring_corners(X_G))
+    if xi is None:
+        xi = deflected_xi(surface, inputs.delta[surface.control_index] if surface.control_index >= 0 else 0.0, R0_a)
+    if sections is None:
+        sections = section_velocities(inputs.Psi, inputs.R_a, inputs.R_a_dot, inputs.Psi_dot, inputs.v_a,
+                                      inputs.omega_a)
+    C_aB, V_a, _, Omega_B = (f[nodes] for f in sections)
+    fields = (xi, inputs.R_a[nodes], C_aB, V_a, Omega_B, quat_to_rotation(inputs.quat), inputs.p_G)
+    dtype = np.result_type(*fields, float)
+    out = [np.empty((xi.shape[1], xi.shape[0], 3), dtype) for _ in range(5)]
+    _corners(*(np.ascontiguousarray(f, dtype=dtype) for f in fields), *out)
+    return SurfaceGeometry(*out)
 
 
 def check_geometry(surface, geometry, rel_tol=1e-10):
     """ValueError if the deformed lattice has a panel of (near) zero area, a panel that is not
     a convex quadrilateral (its diagonals do not cross: bow-tie or dart) or a fold (a panel
     normal more than 90 deg from a chordwise or spanwise neighbour's): a lattice crossing itself."""
-    X = geometry.X_a
-    normal, area = panel_normals_and_areas(X)
+    X = np.ascontiguousarray(geometry.X_a, dtype=float)
     scale = np.max(np.abs(X - X.mean(axis=(0, 1)))) ** 2
-    _refuse(surface, "zero area", area <= rel_tol * max(scale, 1e-300))
-    ring = np.stack([X[:-1, :-1], X[1:, :-1], X[1:, 1:], X[:-1, 1:]])  # corners counter-clockwise about n
-    edge = np.roll(ring, -1, axis=0) - ring
-    turn = np.sum(_cross(edge, np.roll(edge, -1, axis=0)) * normal, axis=-1)
-    _refuse(surface, "a non-convex or self-crossing shape", np.any(turn <= 0.0, axis=0))
-    fold = np.zeros(area.shape, dtype=bool)
-    chordwise = np.sum(normal[1:] * normal[:-1], axis=-1) <= 0.0
-    spanwise = np.sum(normal[:, 1:] * normal[:, :-1], axis=-1) <= 0.0
-    fold[:-1] |= chordwise
-    fold[:, :-1] |= spanwise
-    _refuse(surface, "a fold (normal reversed against a neighbour)", fold)
+    bad = np.zeros((3, X.shape[0] - 1, X.shape[1] - 1), dtype=np.bool_)
+    _defects(X, rel_tol * max(scale, 1e-300), bad)
+    for what, flagged in zip(("zero area", "a non-convex or self-crossing shape",
+                              "a fold (normal reversed against a neighbour)"), bad):
+        _refuse(surface, what, flagged)
 
 
-def _cross(a, b):
-    """a x b over the last axis (faster than np.cross on small stacks)."""
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+@nb.njit(cache=True)
+def _defects(X, min_area, bad):
+    """bad[0, m, j]: area <= min_area; bad[1]: a corner turn (e_k x e_k+1) . n <= 0 along the corners
+    (m, j), (m+1, j), (m+1, j+1), (m, j+1) (counter-clockwise about the normal n of
+    ``panel_normals_and_areas``); bad[2]: n . n of the next chordwise or spanwise panel <= 0."""
+    M, N = X.shape[0] - 1, X.shape[1] - 1
+    n = np.zeros((M, N, 3))
+    e = np.empty((4, 3))
+    for m in range(M):
+        for j in range(N):
+            for i in range(3):
+                e[0, i] = X[m + 1, j, i] - X[m, j, i]
+                e[1, i] = X[m + 1, j + 1, i] - X[m + 1, j, i]
+                e[2, i] = X[m, j + 1, i] - X[m + 1, j + 1, i]
+                e[3, i] = X[m, j, i] - X[m, j + 1, i]
+            # the diagonals' cross product (e0 + e1) x (e1 + e2): twice the area along n
+            a0, a1, a2 = e[0, 0] + e[1, 0], e[0, 1] + e[1, 1], e[0, 2] + e[1, 2]
+            b0, b1, b2 = e[1, 0] + e[2, 0], e[1, 1] + e[2, 1], e[1, 2] + e[2, 2]
+            c0, c1, c2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+            area2 = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+            bad[0, m, j] = 0.5 * area2 <= min_area
+            if area2 > 0:
+                n[m, j, 0], n[m, j, 1], n[m, j, 2] = c0 / area2, c1 / area2, c2 / area2
+            for k in range(4):
+                p0, p1, p2 = e[k, 0], e[k, 1], e[k, 2]
+                q0, q1, q2 = e[(k + 1) % 4, 0], e[(k + 1) % 4, 1], e[(k + 1) % 4, 2]
+                turn = ((p1 * q2 - p2 * q1) * n[m, j, 0] + (p2 * q0 - p0 * q2) * n[m, j, 1]
+                        + (p0 * q1 - p1 * q0) * n[m, j, 2])
+                bad[1, m, j] |= turn <= 0.0
+    for m in range(M):
+        for j in range(N):
+            chordwise = spanwise = 1.0
+            if m < M - 1:
+                chordwise = n[m + 1, j, 0] * n[m, j, 0] + n[m + 1, j, 1] * n[m, j, 1] + n[m + 1, j, 2] * n[m, j, 2]
+            if j < N - 1:
+                spanwise = n[m, j + 1, 0] * n[m, j, 0] + n[m, j + 1, 1] * n[m, j, 1] + n[m, j + 1, 2] * n[m, j, 2]
+            bad[2, m, j] = chordwise <= 0.0 or spanwise <= 0.0
 
 
 def _refuse(surface, what, bad):

@@ -25,12 +25,12 @@ import numpy as np
 import scipy.linalg
 from threadpoolctl import ThreadpoolController
 
-from sharpfmu.common.rotations import quat_to_rotation
+from sharpfmu.common.rotations import quat_to_rotation, section_velocities
 from sharpfmu.common.validation import finite_array
 from sharpfmu.uvlm import kernels
 from sharpfmu.uvlm.gust import gust_panel_velocity_G, gust_velocity_G
-from sharpfmu.uvlm.lattice import (check_geometry, collocation_points, interpolate_geometry,
-                               panel_normals_and_areas, surface_geometry)
+from sharpfmu.uvlm.lattice import (check_geometry, collocation_points, cross, deflected_xi, interpolate_geometry,
+                                   surface_geometry)
 from sharpfmu.uvlm.loads import bound_segments, kutta_joukowski_forces, panel_forces, panel_frames, panel_share
 from sharpfmu.uvlm.mapping import line_loads_to_nodes, panel_loads_to_nodes
 from sharpfmu.uvlm.params import UVLMOutputs
@@ -102,6 +102,7 @@ class UVLM:
         self._offsets = np.concatenate([[0], np.cumsum(sizes)])
         self._lu_key = None
         self._lu = None
+        self._xi = {}
         inputs0 = self._validated(inputs0)
         geometry = self._geometry(inputs0)
         wakes = [Wake.empty(int(params.wake_rows), g.ring_G[-1]) for g in geometry]
@@ -127,10 +128,20 @@ class UVLM:
 
     # -- geometry -----------------------------------------------------------------
     def _geometry(self, inputs):
-        geometry = [surface_geometry(s, inputs, self.params.R0_a) for s in self.params.surfaces]
+        sections = section_velocities(inputs.Psi, inputs.R_a, inputs.R_a_dot, inputs.Psi_dot, inputs.v_a,
+                                      inputs.omega_a)
+        geometry = [surface_geometry(s, inputs, self.params.R0_a, self._section_points(k, s, inputs), sections)
+                    for k, s in enumerate(self.params.surfaces)]
         for s, g in zip(self.params.surfaces, geometry):
             check_geometry(s, g)
         return geometry
+
+    def _section_points(self, k, surface, inputs):
+        """xi_a of surface k at the inputs' control deflection (lattice.deflected_xi), kept while it is unchanged."""
+        delta = inputs.delta[surface.control_index] if surface.control_index >= 0 else 0.0
+        if self._xi.get(k, (None,))[0] != delta:
+            self._xi[k] = (delta, deflected_xi(surface, delta, self.params.R0_a))
+        return self._xi[k][1]
 
     def _split(self, values):
         """Per-surface (M, N, ...) views of a concatenated panel array."""
@@ -149,7 +160,7 @@ class UVLM:
         parts = []
         for w in wakes:
             if w.n_rows:
-                parts.extend(kernels.grid_segments(w.active_corners, w.active_Gamma))
+                parts.extend(kernels.grid_segments(*w.inducing))
         return self._mirror.with_images(*kernels.concat_segments(parts))
 
     def _lu_factors(self, geometry):
@@ -166,16 +177,21 @@ class UVLM:
     def bound_influence_matrix(self, geometry):
         """A_b of Eq. (2), (n_panels, n_panels), from the a-frame lattice of one SurfaceGeometry per surface
         (with the rings' images in a half model)."""
-        P, n, A, B, col = [], [], [], [], []
-        for g, off in zip(geometry, self._offsets[:-1]):
-            normals, _ = panel_normals_and_areas(g.X_a)
+        P, n, lines = [], [], []
+        for s, g, off in zip(self.params.surfaces, geometry, self._offsets[:-1]):
             P.append(collocation_points(g.X_a).reshape(-1, 3))
-            n.append(normals.reshape(-1, 3))
-            a, b, ring = kernels.ring_segments(g.ring_a)
-            A.append(a), B.append(b), col.append(ring + off)
-        A, B, col = self._mirror.with_images(np.concatenate(A), np.concatenate(B), np.concatenate(col))
-        return kernels.normal_influence_matrix(np.concatenate(P), np.concatenate(n), A, B, col,
-                                               self._offsets[-1], self.params.core_radius)
+            n.append(g.normal_area_a[0].reshape(-1, 3))
+            lines.append(kernels.ring_lines(g.ring_a, off + np.arange(s.M * s.N).reshape(s.M, s.N)))
+        return self._influence(np.concatenate(P), np.concatenate(n), lines)
+
+    def _influence(self, P, n, lines):
+        """n . velocity at P per unit circulation of each panel (n_panels columns) from ``ring_lines``
+        parts, with the lines' images in a half model."""
+        A, B, plus, minus = (np.concatenate(part) for part in zip(*lines))
+        A, B, columns = self._mirror.with_images(A, B, np.stack([plus, minus], axis=1))
+        return kernels.normal_influence_matrix(P, n, A, B, np.ascontiguousarray(columns[:, 0]), self._offsets[-1],
+                                               self.params.core_radius,
+                                               column_minus=np.ascontiguousarray(columns[:, 1]))
 
     # -- velocities ---------------------------------------------------------------
     def _wake_corner_velocity(self, state, u_G):
@@ -224,13 +240,14 @@ class UVLM:
         V_w = self._wake_corner_velocity(old, u_G)
         Gamma_te = [G[-1].copy() for G in self._split(old.Gamma_b)]
         new = UVLMState(t=float(t + dt), Gamma_b=old.Gamma_b.copy(), Gamma_b_dot=old.Gamma_b_dot.copy(),
-                        wakes=copy.deepcopy(old.wakes), geometry=geometry_new)
+                        wakes=[w.copy() for w in old.wakes], geometry=geometry_new)
         for w, v, g, G in zip(new.wakes, V_w, geometry_new, Gamma_te):
             w.shed(v * dt, g.ring_G[-1], G)
         geometry_solve = [interpolate_geometry(g0, g1, self.params.epsilon)
                           for g0, g1 in zip(old.geometry, geometry_new)]
-        velocities = self.collocation_velocities(new, geometry_solve, u_G)
-        P, n, V_kin, u_w = velocities
+        midpoints = self._segment_midpoints(geometry_solve) if self.params.load_form == "kutta_joukowski" else None
+        velocities = self.collocation_velocities(new, geometry_solve, u_G, midpoints)
+        P, n, V_kin, u_w = velocities[:4]
         rhs = -np.sum(n * (V_kin + u_w), axis=-1)
         lu = self._lu_factors(geometry_solve)
         with _BLAS.limit(limits=1, user_api="blas"):
@@ -244,14 +261,22 @@ class UVLM:
         self.state = new
         return outputs
 
-    def collocation_velocities(self, state, geometry, u_G):
+    def collocation_velocities(self, state, geometry, u_G, midpoints=None):
         """Collocation points, normals, V_kin and wake-induced velocity (n_panels, 3), G, of the
         solve lattice ``geometry`` with the kinematic velocities of ``state.geometry`` in the
-        free stream ``u_G`` (3,) m/s, G (u_inf_G + the uniform gust)."""
+        free stream ``u_G`` (3,) m/s, G (u_inf_G + the uniform gust). With ``midpoints`` (n, 3) also
+        the wake-induced velocity there, from the same kernel call, as a fifth item."""
         P, V_kin = self._kinematic_velocity(geometry, state.geometry, state.t, u_G)
         n = np.concatenate([g.normal_area_G[0].reshape(-1, 3) for g in geometry])
-        A, B, G = self._wake_segments(state.wakes)
-        return P, n, V_kin, kernels.induced_velocity(P, A, B, G, self.params.core_radius)
+        targets = P if midpoints is None else np.concatenate([P, midpoints])
+        u_w = kernels.induced_velocity(targets, *self._wake_segments(state.wakes), self.params.core_radius)
+        return (P, n, V_kin, u_w) if midpoints is None else (P, n, V_kin, u_w[:len(P)], u_w[len(P):])
+
+    @staticmethod
+    def _segment_midpoints(geometry):
+        """Midpoints (n_segments, 3), G, of the bound segments that carry a Kutta-Joukowski force on the
+        lattice ``geometry`` (loads.bound_segments, per surface spanwise then chordwise)."""
+        return np.concatenate([x.reshape(-1, 3) for g in geometry for x in bound_segments(g.ring_G)[::2]])
 
     def solve_steady(self, inputs, dt, relax_iterations=None, relaxation=1.0):
         """Steady solution: wake of wake_rows rows (length |V| dt each) along the relative flow.
@@ -336,26 +361,25 @@ class UVLM:
         return np.concatenate([w.X_G.reshape(-1, 3) for w in self.state.wakes])
 
     def _steady_outputs(self, state, inputs, u_G):
-        """Make the steady ``state`` (on its own lattice) the current one; its outputs."""
-        velocities = self.collocation_velocities(state, state.geometry, u_G)
+        """Make the steady ``state`` (on its own lattice) the current one; its outputs (the collocation
+        velocities only for the pressure form: the Kutta-Joukowski loads take theirs on the segments)."""
+        velocities = (self.collocation_velocities(state, state.geometry, u_G) if self.params.load_form == "pressure"
+                      else None)
         self.state = state
         return self._outputs(state, state.geometry, inputs, velocities)
 
     def _solve_steady_circulation(self, state, geometry, u_G):
         """(A_b + A_w E) Gamma_b = -n . V_kin (free stream u_G) with every wake strip at its
-        trailing-edge Gamma."""
+        trailing-edge Gamma (a strip of straight sides as one ring: Wake.straight_strips)."""
         P, V_kin = self._kinematic_velocity(geometry, geometry, state.t, u_G)
         n = np.concatenate([g.normal_area_G[0].reshape(-1, 3) for g in geometry])
-        A, B, col = [], [], []
+        lines = []
         for s, g, w, off in zip(self.params.surfaces, geometry, state.wakes, self._offsets[:-1]):
-            a, b, ring = kernels.ring_segments(g.ring_G)
-            wa, wb, wring = kernels.ring_segments(w.X_G)
-            te_panel = off + (s.M - 1) * s.N + wring % s.N
-            A += [a, wa]
-            B += [b, wb]
-            col += [ring + off, te_panel]
-        A, B, col = self._mirror.with_images(np.concatenate(A), np.concatenate(B), np.concatenate(col))
-        matrix = kernels.normal_influence_matrix(P, n, A, B, col, self._offsets[-1], self.params.core_radius)
+            panels = off + np.arange(s.M * s.N).reshape(s.M, s.N)
+            X_w = w.straight_strips()
+            lines += [kernels.ring_lines(g.ring_G, panels),
+                      kernels.ring_lines(X_w, np.broadcast_to(panels[-1], (X_w.shape[0] - 1, s.N)))]
+        matrix = self._influence(P, n, lines)
         with _BLAS.limit(limits=1, user_api="blas"):
             state.Gamma_b = np.linalg.solve(matrix, -np.sum(n * V_kin, axis=-1))
         for w, G in zip(state.wakes, self._split(state.Gamma_b)):
@@ -384,11 +408,11 @@ class UVLM:
                 F_a = F_G @ C_Ga
                 to_nodes(s.node_indices, x_a, F_a, inputs.R_a, F_nodes, M_nodes)
                 F_s += F_G.reshape(-1, 3).sum(axis=0)
-                M_s += np.cross(x_a - p.ref_point_a, F_a).reshape(-1, 3).sum(axis=0)
+                M_s += cross(x_a - p.ref_point_a, F_a).reshape(-1, 3).sum(axis=0)
             F_panels.append(panel_share(*(part[0] for part in parts)).reshape(-1, 3))
             F_s_a, M_s_a = mirror.whole(F_s @ C_Ga, M_s)
             F_s, M_s = C_Ga @ F_s_a, C_Ga @ M_s_a
-            S_ref = s.ref_area or mirror.sides * panel_normals_and_areas(g_new.X_a)[1].sum()
+            S_ref = s.ref_area or mirror.sides * g_new.normal_area_a[1].sum()
             span = mirror.sides * np.linalg.norm(g_new.X_a[0, -1] - g_new.X_a[0, 0])
             c_ref = s.ref_chord or S_ref / span
             qS = 0.5 * inputs.rho * speed ** 2 * S_ref if speed > 0 else np.inf
@@ -405,7 +429,7 @@ class UVLM:
     def _pressure_loads(self, state, geometry, inputs, velocities):
         """Per surface [(F_G (M, N, 3), x_a, panel_loads_to_nodes)]: Eqs. 7-9 on the lattice ``geometry``,
         forces at the leading ring segments of the state's lattice."""
-        P, _, V_kin, u_w = velocities
+        P, _, V_kin, u_w = velocities[:4]
         # q*: wake + streamwise bound segments + trailing-edge segment (Eq. 9)
         parts = []
         for g, G in zip(geometry, self._split(state.Gamma_b)):
@@ -423,27 +447,26 @@ class UVLM:
             out.append([(F_G, panel_frames(g_new.X_a, g_new.ring_a)[4], panel_loads_to_nodes)])
         return out
 
-    def segment_velocities(self, state, geometry, u_G):
+    def segment_velocities(self, state, geometry, u_G, u_wake=None):
         """Local velocity (n_segments, 3) [m/s, G] at the midpoints of the bound segments that carry a
-        Kutta-Joukowski force (loads.bound_segments, per surface spanwise then chordwise, surfaces
-        concatenated) on the lattice ``geometry``: u_G + prescribed gust - lattice velocity (of
-        state.geometry) + the velocity induced by every bound and wake segment of ``state``."""
-        mids, V_kin = [], []
-        for g, g_new in zip(geometry, state.geometry):
-            x_span, _, x_chord, _ = bound_segments(g.ring_G)
-            v_span, _, v_chord, _ = bound_segments(g_new.ring_velocity_G)
-            mids += [x_span.reshape(-1, 3), x_chord.reshape(-1, 3)]
-            V_kin += [v_span.reshape(-1, 3), v_chord.reshape(-1, 3)]
-        P = np.concatenate(mids)
-        A, B, G = kernels.concat_segments([self._bound_segments(geometry, state.Gamma_b),
-                                           self._wake_segments(state.wakes)])
-        return (kernels.induced_velocity(P, A, B, G, self.params.core_radius) + u_G
-                + gust_velocity_G(self.params.gusts, P, state.t, self.params.u_inf_G) - np.concatenate(V_kin))
+        Kutta-Joukowski force (``_segment_midpoints``) on the lattice ``geometry``: u_G + prescribed gust -
+        lattice velocity (of state.geometry) + the velocity induced by every bound and wake segment of
+        ``state`` (the wake's given as ``u_wake`` if known)."""
+        P = self._segment_midpoints(geometry)
+        V_kin = np.concatenate([v.reshape(-1, 3) for g in state.geometry
+                                for v in bound_segments(g.ring_velocity_G)[::2]])
+        parts = [self._bound_segments(geometry, state.Gamma_b)]
+        if u_wake is None:
+            parts.append(self._wake_segments(state.wakes))
+            u_wake = 0.0
+        u = kernels.induced_velocity(P, *kernels.concat_segments(parts), self.params.core_radius) + u_wake
+        return u + u_G + gust_velocity_G(self.params.gusts, P, state.t, self.params.u_inf_G) - V_kin
 
     def _kutta_joukowski_loads(self, state, geometry, inputs, velocities):
         """Per surface [(F_span, x_a, panel_loads_to_nodes), (F_chord, x_a, line_loads_to_nodes)]: the
         Kutta-Joukowski form (loads.py) on the lattice ``geometry``, points of the state's lattice."""
-        V = self.segment_velocities(state, geometry, self.params.u_inf_G + inputs.v_gust_G)
+        V = self.segment_velocities(state, geometry, self.params.u_inf_G + inputs.v_gust_G,
+                                    None if velocities is None else velocities[4])
         out, k = [], 0
         for s, g, g_new, G, Gd in zip(self.params.surfaces, geometry, state.geometry, self._split(state.Gamma_b),
                                       self._split(state.Gamma_b_dot)):
