@@ -31,23 +31,17 @@ DT = 1.0 / (8 * U)  # c / (M U)
 
 
 def strip(study, alpha=0.0, n_elem=4, wake_rows=120, span=1000.0, M=8):
-    """Case text: a flat plate of chord 1 m along y_a (beam at the quarter chord, the origin of a there),
-    ``n_elem`` spanwise and ``M`` chordwise panels, V 10 m/s, then the ``study`` tables."""
+    """Case text: a flat plate of chord 1 m along y_a (beam at the quarter chord, the origin of a there:
+    a reference line, no section, no [boundary]), ``n_elem`` spanwise and ``M`` chordwise panels,
+    V 10 m/s, then the ``study`` tables."""
     return f"""
 [case]
 name = "strip"
-[sections.line]
-stiffness = {{ EA = 1.0, GA_y = 1.0, GA_z = 1.0, GJ = 1.0, EI_y = 1.0, EI_z = 1.0 }}
-mass_per_length = 0.0
 [beams.wing]
 start = [0.0, {-span / 2}, 0.0]
 end = [0.0, {span / 2}, 0.0]
 n_elem = {n_elem}
-section = "line"
 y_ref = [-1.0, 0.0, 0.0]
-[boundary]
-kind = "clamped"
-nodes = ["wing.start"]
 [[surfaces]]
 name = "plate"
 beam = "wing"
@@ -242,7 +236,6 @@ def test_reference_defaults_are_the_main_wing():
 start = [4.0, -1.0, 0.0]
 end = [4.0, 1.0, 0.0]
 n_elem = 2
-section = "line"
 y_ref = [-1.0, 0.0, 0.0]
 [[surfaces]]
 name = "tail"
@@ -278,6 +271,33 @@ def test_bad_aero_study_keys_are_named(table, message):
     with pytest.raises(CaseError) as e:
         Case.from_string(strip(table))
     assert message in str(e.value) and "\n" not in str(e.value)
+
+
+SECTION = """
+[sections.line]
+stiffness = { EA = 1.0, GA_y = 1.0, GA_z = 1.0, GJ = 1.0, EI_y = 1.0, EI_z = 1.0 }
+mass_per_length = 0.0
+"""
+
+
+@pytest.mark.parametrize("kind", ["static", "modal", "simulate", "trim"])
+@pytest.mark.parametrize("given, missing", [("", "beams.wing.section"),
+                                            (SECTION + "[beams.wing]\nsection = 'line'", "boundary")])
+def test_aero_only_case_refuses_a_beam_study_naming_the_missing_key(tmp_path, kind, given, missing):
+    """The strip (surfaces and the study only) is a case; a beam study of it is refused in one line naming
+    the first missing key (the beam's section, then [boundary]), from the file and from run_case's kinds."""
+    case = Case.from_string(strip("[study]\nrun = ['aero_steady']"))
+    assert case.structure.lines_only == ("wing",) and case.boundary.kind == "none"
+    text = strip(f"[study]\nrun = ['{kind}']")
+    if given:  # the section through a base file: [beams.wing] is merged key by key
+        (tmp_path / "base.toml").write_text(strip(""))
+        text = f"[case]\nbase = 'base.toml'\n{given}\n[study]\nrun = ['{kind}']\n"
+    path = tmp_path / "case.toml"
+    path.write_text(text)
+    with pytest.raises(CaseError) as e:
+        run_case(path, tmp_path / "out", plots=False)
+    assert str(e.value).startswith(f"{missing}: missing: study.run has '{kind}', which solves the beam")
+    assert "\n" not in str(e.value)
 
 
 def test_aero_study_needs_surfaces(tmp_path):

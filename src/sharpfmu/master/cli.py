@@ -86,6 +86,7 @@ def _simulate(args):
     trim = json.loads(Path(args.trim).read_text()) if args.trim else None
     sigma = args.sigma if args.sigma is not None else (trim or {}).get("sigma")
     case = load_case(args.case)
+    case.require_beam("sharpfmu simulate couples the beam")
     if trim is None:
         trim = start_trim(case, sigma, args.start)
     start = {"beam": {"sigma": sigma}} if sigma is not None else None
@@ -143,6 +144,7 @@ def _trim(args):
     from sharpfmu.master.analyses.trim import TrimError, TrimProblem, trim
     from sharpfmu.master.studies.context import RunError
     case = load_case(args.case)
+    case.require_beam("sharpfmu trim solves the beam")
     try:
         res = trim(TrimProblem(case, args.sigma, case.study.trim, case.study.static_aeroelastic), args.linear)
     except TrimError as e:

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from sharpfmu.master import interrupt
 from sharpfmu.master.case import load_case
+from sharpfmu.master.case.case import AERO_STUDIES
 from sharpfmu.master.case.options import check_options
 from sharpfmu.master.settings import tip_node
 from sharpfmu.master.studies import (aero_steady, aero_unsteady, dynamic, flutter, modal, simulate, static,
@@ -58,6 +59,9 @@ def run_case(path, out, sigma=None, tip=None, t_end=None, quiet=True, plots=True
     kinds = case.study.run if kinds is None else tuple(kinds)
     if not kinds:
         raise RunError(f"{path}: study.run is empty, nothing to run")
+    for kind in kinds:
+        if kind not in AERO_STUDIES:
+            case.require_beam(f"the {kind!r} study solves the beam")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     options = RunOptions(sigma=sigma, tip=tip_node(case, tip), t_end=t_end, quiet=quiet, plots=plots,

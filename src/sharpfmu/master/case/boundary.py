@@ -1,11 +1,13 @@
-"""Boundary condition ``[boundary]``: clamped nodes, or free flight about a reference node."""
+"""Boundary condition ``[boundary]``: clamped nodes, or free flight about a reference node (none
+in an aero-only case: ``NO_BOUNDARY``)."""
 from dataclasses import dataclass
 
 
 @dataclass(frozen=True)
 class Boundary:
     """``kind`` = "clamped" (``nodes`` fixed to frame a) or "free" (``nodes`` = the one
-    reference node that frame a is attached to; v_a, omega_a are then unknowns)."""
+    reference node that frame a is attached to; v_a, omega_a are then unknowns) or "none"
+    (no ``[boundary]``: an aero-only case, whose beam is never solved)."""
     kind: str
     nodes: tuple
 
@@ -34,6 +36,7 @@ def _free(t, structure):
 
 
 BOUNDARY_KINDS = {"clamped": _clamped, "free": _free}
+NO_BOUNDARY = Boundary(kind="none", nodes=())  # a case without [boundary]
 
 
 def parse_boundary(t, structure):

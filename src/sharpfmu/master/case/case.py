@@ -11,7 +11,7 @@ from sharpfmu.beam.params import BeamParams, StaticStart
 from sharpfmu.beam.static import NewtonSettings
 from sharpfmu.uvlm import UVLMDocument
 from sharpfmu.master.case.aero import Aero, parse_aero
-from sharpfmu.master.case.boundary import Boundary, parse_boundary
+from sharpfmu.master.case.boundary import NO_BOUNDARY, Boundary, parse_boundary
 from sharpfmu.master.case.engines import parse_engine
 from sharpfmu.master.case.flight import SECTIONS as FLIGHT_SECTIONS, Flight, parse_flight
 from sharpfmu.master.case.histories import parse_histories
@@ -25,6 +25,7 @@ from sharpfmu.master.case.study import DynamicSettings, Study, parse_study
 from sharpfmu.master.settings import tip_node
 
 
+AERO_STUDIES = ("aero_steady", "aero_unsteady")  # the study kinds that never solve the beam
 # top-level tables of a case file, in the order they are read
 SECTIONS = ("case", "structure", "sections", "points", "beams", "lumped_masses", "engines", "boundary",
             "histories", "loads", "gravity", "surfaces", "aero", "study") + FLIGHT_SECTIONS
@@ -37,7 +38,8 @@ class Case:
 
     ``structure``: numbered nodes/elements and node names; ``lumped_masses``: LumpedMass
     tuple; ``engines``: Engine tuple (follower thrust forces);
-    ``boundary``: clamped nodes or free-flight reference node; ``loads``: NodalLoad
+    ``boundary``: clamped nodes or free-flight reference node (NO_BOUNDARY: none, an aero-only
+    case, as a beam without a section: ``require_beam``); ``loads``: NodalLoad
     tuple (sharpfmu.beam.loads); ``histories``: {name: history with ``factor(t)``}; ``gravity``; ``study``;
     ``surfaces``: sharpfmu.uvlm Surface tuple, ``controls``: their control names (input order),
     ``aero``: flight condition and UVLM settings (None without surfaces).
@@ -89,7 +91,7 @@ class Case:
         structure = build_structure(root, sections)
         histories = parse_histories(root)
         surfaces, controls = parse_surfaces(root, structure)
-        boundary = parse_boundary(root.table("boundary"), structure)
+        boundary = parse_boundary(root.table("boundary"), structure) if root.has("boundary") else NO_BOUNDARY
         case = cls(name=name, description=description, path=path, structure=structure,
                    lumped_masses=tuple(parse_lumped_mass(t, structure) for t in root.table_list("lumped_masses")),
                    engines=tuple(parse_engine(t, structure) for t in root.table_list("engines")),
@@ -99,7 +101,19 @@ class Case:
                    surfaces=surfaces, controls=controls, aero=parse_aero(root, surfaces, structure.R0_a))
         case = replace(case, flight=parse_flight(root, case))
         root.done()
+        for kind in case.study.run:
+            if kind not in AERO_STUDIES:
+                case.require_beam(f"study.run has {kind!r}, which solves the beam")
         return case
+
+    def require_beam(self, what):
+        """CaseError naming the first missing key of a beam solve (a beam's section, [boundary]) that
+        ``what`` needs; an aero-only case (its surfaces and an aero study) has neither."""
+        missing = ([f"beams.{self.structure.lines_only[0]}.section"] if self.structure.lines_only else []) + (
+            ["boundary"] if self.boundary is NO_BOUNDARY else [])
+        if missing:
+            raise CaseError(f"{missing[0]}: missing: {what} (only the aero studies run on a beam without a "
+                            f"section or a case without [boundary])")
 
     def node(self, ref):
         """Global node index of a reference such as ``"wing.end"`` or ``"hub"``."""
@@ -111,6 +125,7 @@ class Case:
         return self._unscaled_model().scaled(self.structure.stiffness_scale if sigma is None else sigma)
 
     def _unscaled_model(self):
+        self.require_beam("the beam model needs it")
         s = self.structure
         return BeamModel(R0_a=s.R0_a, connectivity=s.connectivity, y_ref_a=s.y_ref_a, S=s.S, M_cs=s.M_cs,
                          lumped=self.lumped_masses, clamped=self.boundary.nodes, name=self.name,

@@ -5,9 +5,11 @@ or a node reference: ``"P"`` (a point of ``[points]``; every beam using it share
 node) or ``"beam.start"``, ``"beam.end"``, ``"beam.NAME"`` (a named point of that beam)
 or ``"beam.K"`` (its K-th node, 0 at its start). A beam's reference line is straight or a
 circular ``arc``; its element ends sit at a ``spacing`` law or at explicit ``stations``
-(sharpfmu.beam.geometry).
+(sharpfmu.beam.geometry). A beam without a ``section`` is only a reference line carrying
+lattice lines (the rigid lattice of the aero-only studies): no stiffness, no mass.
 """
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -28,7 +30,7 @@ class BeamSpec:
     end: object
     n_elem: int
     n_points: int  # nodes along the beam
-    section: object
+    section: object  # None: a reference line only (no stiffness, no mass)
     y_ref: np.ndarray
     points: dict  # point name -> local node index
     fractions: np.ndarray  # of the length, at every node
@@ -40,7 +42,8 @@ class Structure:
     """Numbered nodes and elements of all beams, with the name of every addressable node.
 
     ``beam_nodes[name]``: global node indices along that beam; ``beam_elements[name]``:
-    its element indices; ``points``: global ``[points]`` name -> node.
+    its element indices; ``points``: global ``[points]`` name -> node; ``lines_only``: the beams
+    without a section (reference lines of the aero-only studies; their S, M_cs are zero).
     """
     R0_a: np.ndarray
     connectivity: np.ndarray
@@ -54,6 +57,7 @@ class Structure:
     beam_nodes: dict
     beam_elements: dict
     points: dict
+    lines_only: tuple = ()
 
     @property
     def n_nodes(self):
@@ -161,8 +165,10 @@ def parse_beam(name, t, sections, element_nodes):
     """Validate ``[beams.NAME]``; ``sections`` maps names to parsed sections."""
     fractions = _fractions(t, element_nodes)
     n_elem = (fractions.size - 1) // (element_nodes - 1)
-    sec = t.raw("section")
-    if isinstance(sec, str):
+    sec = t.raw("section", None)
+    if sec is None:
+        section = None
+    elif isinstance(sec, str):
         if sec not in sections:
             raise t.error("section", f"unknown section '{sec}' (sections: {sorted(sections)})")
         section = sections[sec]
@@ -203,6 +209,9 @@ def _order(specs):
     return order
 
 
+_NO_SECTION = SimpleNamespace(S=np.zeros((6, 6)), M_cs=np.zeros((6, 6)), sigma_scaled=False)  # a reference line
+
+
 class _Numbering:
     """Accumulates nodes and elements beam by beam."""
 
@@ -235,7 +244,8 @@ class _Numbering:
         tangents = line.tangent(spec.fractions)
         if np.linalg.norm(np.cross(tangents, spec.y_ref), axis=1).min() <= 1e-6 * np.linalg.norm(spec.y_ref):
             raise CaseError(f"{spec.path}.y_ref: must not be zero or parallel to the beam")
-        R0, conn, y, S, M = line_beam(line, spec.fractions, self.nn, spec.section.S, spec.section.M_cs, spec.y_ref)
+        section = spec.section or _NO_SECTION
+        R0, conn, y, S, M = line_beam(line, spec.fractions, self.nn, section.S, section.M_cs, spec.y_ref)
         nodes = [i0 if i0 is not None else self._new(R0[0])]
         nodes += [self._new(x) for x in R0[1:-1]]
         nodes.append(i1 if i1 is not None else self._new(R0[-1]))
@@ -244,7 +254,7 @@ class _Numbering:
         self.y_ref.extend(y)
         self.S.extend(S)
         self.M.extend(M)
-        self.sigma_scaled.extend([spec.section.sigma_scaled] * len(S))
+        self.sigma_scaled.extend([section.sigma_scaled] * len(S))
         self.specs[spec.name] = spec
         self.beam_nodes[spec.name] = tuple(nodes)
         self.beam_elements[spec.name] = range(e0, len(self.conn))
@@ -296,4 +306,5 @@ def build_structure(root, sections):
                      sigma_scaled=np.array(numbering.sigma_scaled, dtype=bool),
                      element_nodes=nn, stiffness_scale=scale, beam_specs=specs,
                      beam_nodes=numbering.beam_nodes, beam_elements=numbering.beam_elements,
-                     points=numbering.points)
+                     points=numbering.points,
+                     lines_only=tuple(name for name, spec in specs.items() if spec.section is None))
