@@ -102,6 +102,25 @@ def test_fmu2slave_matches_the_library(built):
     assert expected[-5] > 0.2 and expected[-4] != 0.0  # wing CL; tail CL with its elevator
 
 
+def test_control_rate_input_is_the_library_delta_dot(built):
+    """The input delta_dot_elevator (start 0) is UVLMInputs.delta_dot: with the elevator turning at
+    0.7 rad/s the FMU's outputs equal the library's to the bit, and its flap's own velocity changes the
+    tail's lift against the deflection held."""
+    assert float({v.name: v for v in read_model_description(str(built["uvlm"])).modelVariables}[
+        "delta_dot_elevator"].start) == 0.0
+    u = Instance(built["uvlm"], start=START | {"delta_dot_elevator": 0.7})
+    u.step(DT, N)
+    got = np.array(u.real(*OUTPUTS))
+    u.close()
+    params = load_case(CASE).uvlm_params()
+    inputs = replace(library_inputs(params), delta_dot=np.array([0.7]))
+    model = UVLM(params, inputs)
+    for k in range(N):
+        out = model.step(k * DT, DT, inputs)
+    np.testing.assert_array_equal(got, library_outputs(out))
+    assert abs(out.CL[1] - direct(N)[-4]) > 1e-3 * abs(out.CL[1])
+
+
 def test_gust_kind_is_an_enumeration_set_by_its_integer(built):
     """gust_kind is of the FMI Enumeration type GustKind and reaches the UVLM as an Integer: the
     sharp-edged gust (2) of 1 m/s with its front downstream of the lattice (x0 = 100 m) gives the

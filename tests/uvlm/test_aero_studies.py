@@ -193,6 +193,45 @@ def test_pitch_and_plunge_through_the_fmu_vs_theodorsen(tmp_path):
     assert abs(np.degrees(np.angle(Cm / Cm_ref))) < 5.0
 
 
+@pytest.mark.slow  # two FMUs built and run: 11 s on busy cores
+def test_all_moving_control_through_the_fmu_is_the_frame_pitch(tmp_path):
+    """The strip made all-moving about its quarter chord (the hinge on the beam) and turned by its control,
+    delta = 1 deg sin(w t) at k = 0.5 (the FMU's inputs delta_plate, delta_dot_plate), two periods from an
+    impulsive start, M = 4: the CL and Cm histories of the same pitch of frame a to round-off (measured
+    4e-15 of the largest value; the library's test, tests/uvlm/test_controls.py, compares both with
+    Theodorsen)."""
+    k, theta0, M = 0.5, np.radians(1.0), 4
+    t_end = 2 * 2 * np.pi * B / (k * U)
+    histories = {}
+    for name, motion in (("frame", f"pitch = {{ amplitude = {theta0}, reduced_frequency = {k} }}"),
+                         ("control", f"control = {{ name = 'plate', amplitude = {theta0}, reduced_frequency = {k} }}")):
+        text = strip(f"[study]\nrun = ['aero_unsteady']\n[study.aero_unsteady]\nt_end = {t_end}\nthreads = 1\n{motion}",
+                     n_elem=1, wake_rows=15 * M, M=M)
+        text = text.replace(f"M = {M}\n", f"M = {M}\ncontrol = {{ name = 'plate', kind = 'all_moving', hinge = 0.25 }}\n", 1)
+        result = run_text(tmp_path, text, name).results["aero_unsteady"]
+        histories[name], _ = read_table(result.files["aero_unsteady_csv"])
+    frame, control = histories["frame"], histories["control"]
+    np.testing.assert_allclose(control["delta"], frame["theta"], rtol=0, atol=1e-15)
+    for c in ("CL", "Cm"):
+        scale = np.abs(frame[c]).max()
+        np.testing.assert_allclose(control[c], frame[c], rtol=0, atol=1e-12 * scale, err_msg=c)
+    assert abs(control["CL"]).max() > 0.05
+
+
+def test_shipped_all_moving_case_is_plate_pitch_by_its_control():
+    """cases/plate_allmoving.toml is cases/plate_pitch.toml with the frame pitch replaced by the same
+    harmonic of its all-moving control about the same axis (the hinge on the beam at c/4, the pitch point
+    the origin of a there): the same lattice, wake, flight condition and motion."""
+    moving, pitched = (Case.from_toml(CASES / f"{n}.toml") for n in ("plate_allmoving", "plate_pitch"))
+    a, b = moving.study.aero_unsteady, pitched.study.aero_unsteady
+    assert moving.controls == ("plate",) and moving.surfaces[0].control_kind == "all_moving"
+    assert moving.surfaces[0].hinge_fraction == 0.25  # the elastic axis: the beam, the pitch point
+    np.testing.assert_array_equal(moving.surfaces[0].xi_a, pitched.surfaces[0].xi_a)
+    assert moving.uvlm_params().wake_rows == pitched.uvlm_params().wake_rows and a.t_end == b.t_end
+    assert (a.control.amplitude, a.control.reduced_frequency) == (b.pitch.amplitude, b.pitch.reduced_frequency)
+    assert b.pitch.point == (0.0, 0.0, 0.0) and b.pitch.axis == (0.0, 1.0, 0.0) and a.pitch is None
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("k", [0.1, 0.25, 0.5])
 @pytest.mark.parametrize("motion", ["pitch", "plunge"])

@@ -81,6 +81,12 @@ def control(name: str) -> Port:
     return Port(f"delta_{name}", (), "rad", f"deflection of control surface {name!r}, positive trailing edge down")
 
 
+def control_rate(name: str) -> Port:
+    """Rate of the deflection of the control surface ``name`` (uvlm input; 0: the deflection held)."""
+    return Port(f"delta_dot_{name}", (), "rad/s", f"rate of deflection of control surface {name!r} (its surface "
+                "velocity in the non-penetration condition and the loads)")
+
+
 # ---- frame motion (beam -> uvlm, flightdyn; rigid flightdyn -> uvlm) -------------------------
 v_a = Port("v_a", (3,), "m/s", "velocity of the origin of frame a, in a", "a")
 omega_a = Port("omega_a", (3,), "rad/s", "angular velocity of frame a, in a", "a")

@@ -8,7 +8,8 @@ an input too (flightdyn's output at the altitude of a; start: the document's den
 loads follow the altitude step by step; ``v_gust_G`` (start 0) is a gust velocity uniform in
 space that a gust model may drive, added to the free stream (UVLMInputs.v_gust_G). Start
 values of the inputs are the reference configuration at rest with the controls at their trim,
-so the FMU alone is a rigid wing in the free stream. The inputs of a doStep describe the
+so the FMU alone is a rigid wing in the free stream; ``delta_dot_NAME`` (start 0) is the rate of each
+control (UVLMInputs.delta_dot: the turning surface's own velocity). The inputs of a doStep describe the
 structure at its end, t + dt. If the inputs at the end of initialization do not make a valid
 lattice (an importer such as libcosim may have copied not yet computed outputs of the beam FMU
 into them), the lattice is built from the inputs of the first doStep instead (logged as a
@@ -99,6 +100,9 @@ class UVLMSlave(SharpSlave):
         self.controls = [ports.control(name) for name in doc.controls]
         for port, trim in zip(self.controls, doc.delta_trim):
             self.input_port(port, start=trim)  # the flightdyn's initial command
+        self.control_rates = [ports.control_rate(name) for name in doc.controls]
+        for port in self.control_rates:
+            self.input_port(port, start=0.0)
         for port in OUTPUTS:
             self.output_port(port, n_nodes=n)
         for name, unit, text in (("F_total_G", "N", "resultant aerodynamic force in G"),
@@ -185,8 +189,9 @@ class UVLMSlave(SharpSlave):
     def inputs(self):
         """UVLMInputs (copies) from the input variables."""
         values = {port.name: getattr(self.io, port.name).copy() for port in INPUTS}
-        delta = np.array([float(getattr(self.io, port.name)) for port in self.controls])
-        return UVLMInputs(**values, delta=delta, rho=float(self.io.rho))
+        delta, delta_dot = (np.array([float(getattr(self.io, port.name)) for port in group])
+                            for group in (self.controls, self.control_rates))
+        return UVLMInputs(**values, delta=delta, delta_dot=delta_dot, rho=float(self.io.rho))
 
     def write(self, out):
         """Outputs from UVLMOutputs."""

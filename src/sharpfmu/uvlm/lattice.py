@@ -94,30 +94,54 @@ def ring_corners(X):
     return np.einsum("mk,kn...->mn...", _ring_map(X.shape[0] - 1), X)
 
 
-def deflected_xi(surface, delta, R0_a):
-    """xi_a (N+1, M+1, 3) with the control's points rotated by delta about the hinge line: a flap's
-    points aft of its hinge lattice point, every point of an all-moving surface (about the chord-line
-    point at hinge_fraction of each section).
-
-    The hinge line runs through the hinge points of the reference lattice (R0_a: beam
-    node reference positions); its local direction is the spanwise tangent there.
-    """
+def control_hinge(surface, R0_a):
+    """(first, hinge, axis) of the surface's control, or None without one: the rotating points are
+    xi[:, first:] (a flap's aft of its hinge lattice point, every point of an all-moving surface),
+    hinge (N+1, 3) the hinge-line point of every section (a flap's hinge lattice point, the chord-line
+    point at hinge_fraction of an all-moving surface) and axis (N+1, 3) the unit hinge direction
+    there, the spanwise tangent of the hinge line of the reference lattice (R0_a: beam node
+    reference positions), in the section frame of xi."""
     xi = surface.xi_a
-    if surface.control_index < 0 or delta == 0.0:
-        return xi
+    if surface.control_index < 0:
+        return None
     if surface.control_kind == "all_moving":
         first, f = 0, surface.hinge_fraction
         hinge = (1.0 - f) * xi[:, 0] + f * xi[:, -1]
     elif surface.hinge_index < surface.M:
         first, hinge = surface.hinge_index + 1, xi[:, surface.hinge_index]
     else:
-        return xi
+        return None
     axis = np.gradient(R0_a[surface.node_indices] + hinge, axis=0)
-    axis /= np.linalg.norm(axis, axis=-1, keepdims=True)
+    return first, hinge, axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+
+
+def deflected_xi(surface, delta, R0_a):
+    """xi_a (N+1, M+1, 3) with the control's points rotated by delta about the hinge line
+    (control_hinge)."""
+    xi = surface.xi_a
+    control = control_hinge(surface, R0_a)
+    if control is None or delta == 0.0:
+        return xi
+    first, hinge, axis = control
     C = crv_to_rotation(delta * axis)
     out = xi.astype(np.result_type(xi, C))  # complex for a complex-step delta (linear UVLM)
     out[:, first:] = hinge[:, None] + np.einsum("nij,nmj->nmi", C, xi[:, first:] - hinge[:, None])
     return out
+
+
+def control_rate_velocity(surface, xi, delta_dot, R0_a):
+    """Velocity (N+1, M+1, 3) of the deflected section points ``xi`` (deflected_xi) relative to their
+    section when the control turns at delta_dot [rad/s]: omega_delta x (xi - xi_hinge), omega_delta =
+    delta_dot e_hinge, on the rotating points (control_hinge), zero elsewhere; section frame. It adds
+    to the surface velocity of Eq. 34, so it enters the non-penetration condition (Eq. 3) and the
+    loads (Eqs. 7-9 and the Kutta-Joukowski form) as any lattice velocity does."""
+    control = control_hinge(surface, R0_a)
+    velocity = np.zeros(xi.shape, dtype=np.result_type(xi, delta_dot))
+    if control is None or delta_dot == 0.0:
+        return velocity
+    first, hinge, axis = control
+    velocity[:, first:] = np.cross(delta_dot * axis[:, None], xi[:, first:] - hinge[:, None])
+    return velocity
 
 
 @dataclass
@@ -181,14 +205,17 @@ def panel_normals_and_areas(X):
 
 
 def surface_geometry(surface, inputs, R0_a):
-    """SurfaceGeometry from validated UVLMInputs (Eqs. 33-34 with the velocities of Eq. 14); R0_a reference nodes."""
+    """SurfaceGeometry from validated UVLMInputs (Eqs. 33-34 with the velocities of Eq. 14, plus a turning
+    control's control_rate_velocity); R0_a reference nodes."""
     nodes = surface.node_indices
-    delta = inputs.delta[surface.control_index] if surface.control_index >= 0 else 0.0
+    control = surface.control_index
+    delta, delta_dot = (inputs.delta[control], inputs.delta_dot[control]) if control >= 0 else (0.0, 0.0)
     xi = deflected_xi(surface, delta, R0_a)
     C_aB, V_a, _, Omega_B = section_velocities(inputs.Psi[nodes], inputs.R_a[nodes], inputs.R_a_dot[nodes],
                                                inputs.Psi_dot[nodes], inputs.v_a, inputs.omega_a)
     X_a = inputs.R_a[nodes][:, None, :] + np.einsum("nij,nmj->nmi", C_aB, xi)
-    X_dot_a = V_a[:, None, :] + np.einsum("nij,nmj->nmi", C_aB, np.cross(Omega_B[:, None, :], xi))
+    xi_dot = np.cross(Omega_B[:, None, :], xi) + control_rate_velocity(surface, xi, delta_dot, R0_a)
+    X_dot_a = V_a[:, None, :] + np.einsum("nij,nmj->nmi", C_aB, xi_dot)
     C_Ga = quat_to_rotation(inputs.quat)
     X_a = X_a.transpose(1, 0, 2)
     X_G = inputs.p_G + X_a @ C_Ga.T

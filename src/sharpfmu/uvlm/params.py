@@ -296,6 +296,8 @@ class UVLMInputs:
     quat           : (4,) a-frame orientation in G (scalar first, C^{Ga} of Eq. 29)
     p_G            : (3,) m  a-frame origin in G
     delta          : (n_controls,) rad  control-surface deflections
+    delta_dot      : (n_controls,) rad/s  their rates (the control's surface velocity,
+                     lattice.control_rate_velocity); None: zero (deflections held)
     rho            : kg/m^3  air density (the loads, Eqs. 7-8, scale with it; the circulation does not)
     v_gust_G       : (3,) m/s  gust velocity in G, uniform in space: added to the free stream at
                      the lattice and at the wake corners (the air mass moves with it), on top of
@@ -312,6 +314,7 @@ class UVLMInputs:
     delta: np.ndarray
     rho: float
     v_gust_G: np.ndarray
+    delta_dot: np.ndarray | None = None
 
     @classmethod
     def at_rest(cls, params, **overrides):
@@ -321,7 +324,7 @@ class UVLMInputs:
         values = dict(R_a=params.R0_a.copy(), Psi=np.zeros((n, 3)), R_a_dot=np.zeros((n, 3)),
                       Psi_dot=np.zeros((n, 3)), v_a=np.zeros(3), omega_a=np.zeros(3),
                       quat=np.array([1.0, 0, 0, 0]), p_G=np.zeros(3), delta=np.zeros(params.n_controls),
-                      rho=params.rho, v_gust_G=np.zeros(3))
+                      delta_dot=np.zeros(params.n_controls), rho=params.rho, v_gust_G=np.zeros(3))
         values.update(overrides)
         return cls(**values)
 
@@ -329,8 +332,12 @@ class UVLMInputs:
         """Copy with float arrays of the right shapes, or ValueError naming the bad input."""
         n = params.n_nodes
         shapes = dict(R_a=(n, 3), Psi=(n, 3), R_a_dot=(n, 3), Psi_dot=(n, 3), v_a=(3,),
-                      omega_a=(3,), quat=(4,), p_G=(3,), delta=(params.n_controls,), v_gust_G=(3,))
-        out = UVLMInputs(**{k: finite_array(k, getattr(self, k), s) for k, s in shapes.items()},
+                      omega_a=(3,), quat=(4,), p_G=(3,), delta=(params.n_controls,), v_gust_G=(3,),
+                      delta_dot=(params.n_controls,))
+        given = {k: getattr(self, k) for k in shapes}
+        if given["delta_dot"] is None:
+            given["delta_dot"] = np.zeros(params.n_controls)
+        out = UVLMInputs(**{k: finite_array(k, v, shapes[k]) for k, v in given.items()},
                          rho=finite_number("rho", self.rho, positive=True))
         norm = np.linalg.norm(out.quat)
         if abs(norm - 1.0) > 1e-6:

@@ -3,7 +3,8 @@
 Both run the UVLM alone on the rigid lattice of the case's ``[[surfaces]]`` on the undeformed
 beam reference line (no beam solve) and share the coefficient reference (``AeroReference``).
 The unsteady study prescribes the motion of frame a: an impulsive start from rest (or a steady
-start) and harmonic pitch and plunge (``Harmonic``).
+start) and harmonic pitch and plunge (``Harmonic``), and a harmonic deflection of a control
+(``ControlMotion``).
 """
 from dataclasses import dataclass
 
@@ -108,6 +109,20 @@ class Plunge(Harmonic):
         return cls(**vars(base), direction=direction)
 
 
+@dataclass(frozen=True)
+class ControlMotion(Harmonic):
+    """Harmonic deflection delta(t) [rad] of the control ``name`` (positive trailing edge down), about
+    its trim (the case's [controls.NAME] trim)."""
+    name: str = ""
+
+    @classmethod
+    def from_table(cls, t):
+        name = t.string("name")
+        base = Harmonic.from_table(t, "rad")
+        t.done()
+        return cls(**vars(base), name=name)
+
+
 def _alphas(t, name):
     """A list of angles [rad] (None when absent: the case's [aero] value)."""
     if not t.has(name):
@@ -137,7 +152,8 @@ class AeroUnsteadySettings:
     """``[study.aero_unsteady]``: the uvlm FMU alone, frame a moved by ``pitch`` and ``plunge``
     (None: none) from t = 0 to ``t_end`` [s] in steps ``dt`` [s] (None: the aero step,
     ``Aero.step_size``: [aero] dt, else chord / (M V_inf)); ``start``: "impulsive" (from
-    rest in the free stream: Wagner's problem) or "steady" (the steady solution at t = 0);
+    rest in the free stream: Wagner's problem) or "steady" (the steady solution at t = 0); ``control``:
+    a harmonic deflection of one control (None: the controls held at their trim);
     coefficients on ``reference``; ``threads``: the FMU's kernel threads (0: all cores; 1 is faster
     on busy cores or small lattices)."""
     t_end: float
@@ -145,6 +161,7 @@ class AeroUnsteadySettings:
     start: str = "impulsive"
     pitch: Pitch | None = None
     plunge: Plunge | None = None
+    control: ControlMotion | None = None
     reference: AeroReference = AeroReference()
     threads: int = 0
 
@@ -155,6 +172,6 @@ class AeroUnsteadySettings:
         if dt is not None and t_end < dt:
             raise t.error("t_end", f"must be >= dt ({dt} s), got {t_end}")
         motion = {name: kind.from_table(t.table(name)) if t.has(name) else None
-                  for name, kind in (("pitch", Pitch), ("plunge", Plunge))}
+                  for name, kind in (("pitch", Pitch), ("plunge", Plunge), ("control", ControlMotion))}
         return cls(t_end=t_end, dt=dt, start=t.string("start", cls.start, choices=STARTS), **motion,
                    reference=AeroReference.from_table(t), threads=t.integer("threads", cls.threads, minimum=0))

@@ -101,6 +101,10 @@ class Case:
                    surfaces=surfaces, controls=controls, aero=parse_aero(root, surfaces, structure.R0_a))
         case = replace(case, flight=parse_flight(root, case))
         root.done()
+        moving = case.study.aero_unsteady.control if case.study.aero_unsteady else None
+        if moving is not None and moving.name not in case.controls:
+            raise CaseError(f"study.aero_unsteady.control.name: {moving.name!r} is not a control of the surfaces "
+                            f"(controls: {list(case.controls)})")
         for kind in case.study.run:
             if kind not in AERO_STUDIES:
                 case.require_beam(f"study.run has {kind!r}, which solves the beam")

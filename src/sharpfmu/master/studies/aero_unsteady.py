@@ -1,12 +1,12 @@
 """Unsteady aero-only study (``[study.aero_unsteady]``): the case's uvlm FMU alone under the
-master, on the rigid lattice, with frame a moved by a prescribed pitch and plunge
-(sharpfmu.master.analyses.prescribed_motion) from an impulsive or a steady start; the vehicle's
+master, on the rigid lattice, with frame a moved by a prescribed pitch and plunge and a control
+deflected harmonically (sharpfmu.master.analyses.prescribed_motion) from an impulsive or a steady start; the vehicle's
 CL, CD, CY, Cl, Cm, Cn histories (sharpfmu.master.analyses.aero_coefficients) written as the run
 goes (aero_unsteady.csv; a few columns, so no HDF5 file).
 
 The FMU is what a user ships, so the study drives it (built into ``<out>/fmus/uvlm.fmu``) and
-not the library: each step sets the frame inputs quat, p_G, v_a, omega_a at t + dt (the uvlm's
-inputs describe the end of the step), the nodal inputs stay at their start (the undeformed
+not the library: each step sets the frame inputs quat, p_G, v_a, omega_a (and a moving control's
+delta_NAME, delta_dot_NAME) at t + dt (the uvlm's inputs describe the end of the step), the nodal inputs stay at their start (the undeformed
 lattice at rest), and reads F_total_G, M_total_G (about the origin of a).
 """
 from dataclasses import dataclass, replace
@@ -34,7 +34,7 @@ LOG = logging.getLogger(__name__)
 FRAME = (ports.quat, ports.p_G, ports.v_a, ports.omega_a)  # the inputs the motion drives
 RESULTANTS = (ports.structured_names("F_total_G", (3,)) + ports.structured_names("M_total_G", (3,))
               + ["Gamma_w_total"])
-COLUMNS = ([("t", "s", 1), ("theta", "rad", 1), ("h", "m", 1)] + [(c, "1", 1) for c in COEFFICIENTS]
+COLUMNS = ([("t", "s", 1), ("theta", "rad", 1), ("h", "m", 1), ("delta", "rad", 1)] + [(c, "1", 1) for c in COEFFICIENTS]
            + [("F_G", "N", 3), ("M_G", "N m", 3), ("Gamma_w_total", "m2/s", 1)])
 
 
@@ -62,15 +62,19 @@ def first_harmonic(t, y, omega, phase=0.0):
     return complex(a, b)
 
 
-def _frame_values(state):
-    """{FMI input name: value} of the frame inputs from a FrameMotion state."""
-    return {k: v for port in FRAME for k, v in port.values(state[port.name]).items()}
+def _input_values(motion, state):
+    """{FMI input name: value} of the frame inputs (and the moving control's) from a FrameMotion state."""
+    values = {k: v for port in FRAME for k, v in port.values(state[port.name]).items()}
+    if motion.control is not None:
+        name = motion.control.name
+        values.update({ports.control(name).name: state["delta"], ports.control_rate(name).name: state["delta_dot"]})
+    return values
 
 
 def _march(unit, motion, ref, dt, n_steps, history, quiet):
     """Step the initialised uvlm ``unit`` n_steps of dt under the FrameMotion ``motion``, one row of
     COLUMNS written to ``history`` per communication point (from t = 0); {t, CL, ..., Cn: lists}."""
-    inputs, outputs = unit.refs(list(_frame_values(motion.at(0.0)))), unit.refs(RESULTANTS)
+    inputs, outputs = unit.refs(list(_input_values(motion, motion.at(0.0)))), unit.refs(RESULTANTS)
     rows = {"t": [], **{c: [] for c in COEFFICIENTS}}
     with tqdm(total=n_steps, unit="step", desc=f"{unit.name} alone", file=sys.stderr, disable=quiet) as bar:
         for k in range(n_steps + 1):
@@ -78,12 +82,13 @@ def _march(unit, motion, ref, dt, n_steps, history, quiet):
             state = motion.at(t)
             if k:
                 interrupt.check(lambda: f"at t = {t - dt:.6g} s (step {k - 1} of {n_steps})")
-                unit.set(inputs, list(_frame_values(state).values()))
+                unit.set(inputs, list(_input_values(motion, state).values()))
                 unit.step(t - dt, dt)
                 bar.update()
             y = unit.get(outputs)
             F_G, M_G = y[:3], ref.moment(y[:3], y[3:6], quat_to_rotation(state["quat"]))
-            row = {"t": t, "theta": state["theta"], "h": state["h"], **ref.coefficients(F_G, M_G),
+            row = {"t": t, "theta": state["theta"], "h": state["h"], "delta": state["delta"],
+                   **ref.coefficients(F_G, M_G),
                    "F_G": F_G, "M_G": M_G, "Gamma_w_total": y[6]}
             history.write(row)
             for c in rows:
@@ -96,7 +101,8 @@ def _harmonics(settings, motion, rows):
     period (motions shorter than the run only), printed."""
     harmonics = {}
     for name, h, omega in (("pitch", settings.pitch, motion.omega_pitch),
-                           ("plunge", settings.plunge, motion.omega_plunge)):
+                           ("plunge", settings.plunge, motion.omega_plunge),
+                           ("control", settings.control, motion.omega_control)):
         if h is None or rows["t"][-1] < 2 * np.pi / omega:
             continue
         for c in ("CL", "Cm"):
@@ -115,7 +121,8 @@ def run(context) -> AeroUnsteadyResult:
     params = case.uvlm_params()
     ref = CoefficientReference.of(params, s.reference.resolved(case.surfaces, case.structure.R0_a),
                                   s.reference.moment_point)
-    motion = FrameMotion.of(s, params.V_inf, ref.c_ref)
+    trims = {c.name: c.trim for c in case.flight.controls}
+    motion = FrameMotion.of(s, params.V_inf, ref.c_ref, trims.get(s.control.name, 0.0) if s.control else 0.0)
     dt = s.dt or case.aero.step_size(case.surfaces)
     t_end = options.t_end or s.t_end
     n_steps = int(np.ceil(t_end / dt - 1e-9))
@@ -124,7 +131,7 @@ def run(context) -> AeroUnsteadyResult:
     simulate = replace(case.study.simulate, dt=dt, t_end=t_end)
     fmu = build_unit(replace(case, study=replace(case.study, simulate=simulate)), "uvlm", out / "fmus")
     files = {"aero_unsteady_fmu": fmu}
-    start = {"steady_start": s.start == "steady", "threads": s.threads, **_frame_values(motion.at(0.0))}
+    start = {"steady_start": s.start == "steady", "threads": s.threads, **_input_values(motion, motion.at(0.0))}
     print_reference("aero_unsteady", case, params, ref)
     with run_log(out), History(out / "aero_unsteady", COLUMNS, hdf5=False) as history:
         files.update({f"aero_unsteady_{p.suffix[1:]}": p for p in history.paths})
