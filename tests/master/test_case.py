@@ -8,6 +8,7 @@ from sharpfmu.beam.histories import HISTORY_KINDS
 from sharpfmu.beam.loads import BeamLoads
 from sharpfmu.beam.model import BeamModel
 from sharpfmu.master.case import Case, CaseError, load_case
+from sharpfmu.master.case.case import AERO_STUDIES
 from sharpfmu.master.case.histories import PARSERS
 from sharpfmu.master.case.sections import rectangle_torsion_constant
 
@@ -50,7 +51,12 @@ def test_every_shipped_case_loads_into_library_objects():
     assert {p.stem for p in paths} >= {"cantilever", "circle", "geradin_cardona", "frame_table1", "hale_wing", "goland"}
     for path in paths:
         case = load_case(path)
-        assert isinstance(case.beam_model(), BeamModel)
+        if set(case.study.run) <= set(AERO_STUDIES):  # aero-only: the beams are reference lines
+            assert case.surfaces and case.structure.lines_only and case.boundary.kind == "none", path.name
+            with pytest.raises(CaseError, match=r"^beams\.\w+\.section: missing: the beam model needs it"):
+                case.beam_model()
+        else:
+            assert isinstance(case.beam_model(), BeamModel)
         assert isinstance(case.beam_loads(), BeamLoads)
         assert path.read_text().startswith("#"), f"{path.name}: header comment citing the source"
 
@@ -202,8 +208,11 @@ def test_bad_input_names_the_key(replace, append, key):
 
 
 def test_missing_boundary_and_bad_rectangle():
-    with pytest.raises(CaseError, match=r"^boundary: missing required key"):
-        case_from(replace=[('[boundary]\nkind = "clamped"\nnodes = ["wing.start"]', "")])
+    no_boundary = [('[boundary]\nkind = "clamped"\nnodes = ["wing.start"]', "")]
+    with pytest.raises(CaseError, match=r"^boundary: missing: the beam model needs it"):
+        case_from(replace=no_boundary).beam_model()  # loads: no beam study asked for
+    with pytest.raises(CaseError, match=r"^boundary: missing: study.run has 'static', which solves the beam"):
+        case_from(replace=no_boundary, append='[study]\nrun = ["static"]\n')
     rect = 'solid_rectangle = { E = 7e10, nu = 0.3, G = 2e10, rho = 2700.0, width = 0.1, height = 0.05 }'
     with pytest.raises(CaseError, match=r"sections.r.solid_rectangle.G: give exactly one"):
         case_from(append=f"[sections.r]\n{rect}\n")
