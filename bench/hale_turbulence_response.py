@@ -64,8 +64,9 @@ def main():
           f"{alternating(n[after]).max():.4f}")
     if calm:
         m = min(t.size, calm[0].size)
-        print(f"calm air: tip z {calm[1][:m].mean():.4f} m (spread {np.ptp(calm[1][:m]):.2e}), n {calm[2][:m].mean():.4f} "
-              f"(spread {np.ptp(calm[2][:m]):.2e}), step-to-step part of n at most {alternating(calm[2][:m]).max():.2e}")
+        z_calm, n_calm = calm[1][:m], calm[2][:m]
+        print(f"calm air: tip z {z_calm.mean():.4f} m (spread {np.ptp(z_calm):.2e}), n {n_calm.mean():.4f} "
+              f"(spread {np.ptp(n_calm):.2e}), step-to-step part of n at most {alternating(n_calm).max():.2e}")
 
 
 if __name__ == "__main__":

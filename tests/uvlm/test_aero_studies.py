@@ -207,7 +207,8 @@ def test_all_moving_control_through_the_fmu_is_the_frame_pitch(tmp_path):
                          ("control", f"control = {{ name = 'plate', amplitude = {theta0}, reduced_frequency = {k} }}")):
         text = strip(f"[study]\nrun = ['aero_unsteady']\n[study.aero_unsteady]\nt_end = {t_end}\nthreads = 1\n{motion}",
                      n_elem=1, wake_rows=15 * M, M=M)
-        text = text.replace(f"M = {M}\n", f"M = {M}\ncontrol = {{ name = 'plate', kind = 'all_moving', hinge = 0.25 }}\n", 1)
+        hinge = "control = { name = 'plate', kind = 'all_moving', hinge = 0.25 }"
+        text = text.replace(f"M = {M}\n", f"M = {M}\n{hinge}\n", 1)
         result = run_text(tmp_path, text, name).results["aero_unsteady"]
         histories[name], _ = read_table(result.files["aero_unsteady_csv"])
     frame, control = histories["frame"], histories["control"]

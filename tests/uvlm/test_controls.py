@@ -101,7 +101,8 @@ def test_control_rate_velocity_is_the_rate_of_the_deflected_points(control):
 
 def pitching_plate_CL(k, theta0, path, periods, M):
     """CL history of an AR 1000 plate (one spanwise and M chordwise panels, chord 1, an all-moving control
-    about its quarter chord, the origin of a) pitching theta0 sin(w t) at reduced frequency k from an impulsive start, one wake row per step
+    about its quarter chord, the origin of a) pitching theta0 sin(w t) at reduced frequency k from an
+    impulsive start, one wake row per step
     (U dt = c / M): ``path`` "frame" (frame a turned: quat, omega_a), "control" (the control turned:
     delta, delta_dot) or "control_held" (delta alone, delta_dot = 0). Returns (t, CL, omega)."""
     params = plate(1000.0, M, 1, wake_rows=15 * M, all_moving_hinge=0.25)

@@ -1,13 +1,13 @@
 """Unsteady aero-only study (``[study.aero_unsteady]``): the case's uvlm FMU alone under the
 master, on the rigid lattice, with frame a moved by a prescribed pitch and plunge and a control
-deflected harmonically (sharpfmu.master.analyses.prescribed_motion) from an impulsive or a steady start; the vehicle's
-CL, CD, CY, Cl, Cm, Cn histories (sharpfmu.master.analyses.aero_coefficients) written as the run
+deflected harmonically (sharpfmu.master.analyses.prescribed_motion) from an impulsive or a steady
+start; the vehicle's CL, CD, CY, Cl, Cm, Cn histories (sharpfmu.master.analyses.aero_coefficients) written as the run
 goes (aero_unsteady.csv; a few columns, so no HDF5 file).
 
 The FMU is what a user ships, so the study drives it (built into ``<out>/fmus/uvlm.fmu``) and
 not the library: each step sets the frame inputs quat, p_G, v_a, omega_a (and a moving control's
-delta_NAME, delta_dot_NAME) at t + dt (the uvlm's inputs describe the end of the step), the nodal inputs stay at their start (the undeformed
-lattice at rest), and reads F_total_G, M_total_G (about the origin of a).
+delta_NAME, delta_dot_NAME) at t + dt (the uvlm's inputs describe the end of the step), the nodal
+inputs stay at their start (the undeformed lattice at rest), and reads F_total_G, M_total_G (about the origin of a).
 """
 from dataclasses import dataclass, replace
 import logging
@@ -34,8 +34,8 @@ LOG = logging.getLogger(__name__)
 FRAME = (ports.quat, ports.p_G, ports.v_a, ports.omega_a)  # the inputs the motion drives
 RESULTANTS = (ports.structured_names("F_total_G", (3,)) + ports.structured_names("M_total_G", (3,))
               + ["Gamma_w_total"])
-COLUMNS = ([("t", "s", 1), ("theta", "rad", 1), ("h", "m", 1), ("delta", "rad", 1)] + [(c, "1", 1) for c in COEFFICIENTS]
-           + [("F_G", "N", 3), ("M_G", "N m", 3), ("Gamma_w_total", "m2/s", 1)])
+COLUMNS = ([("t", "s", 1), ("theta", "rad", 1), ("h", "m", 1), ("delta", "rad", 1)]
+           + [(c, "1", 1) for c in COEFFICIENTS] + [("F_G", "N", 3), ("M_G", "N m", 3), ("Gamma_w_total", "m2/s", 1)])
 
 
 @dataclass(frozen=True)
