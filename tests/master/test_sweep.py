@@ -223,6 +223,7 @@ def test_cli_workers_and_scheduler_reach_the_run(monkeypatch):
     from sharpfmu.master.cli import main
     seen = {}
     monkeypatch.setattr(sharpfmu.master.run, "run_case", lambda *a, **k: seen.update(k) or SimpleNamespace(files={}, wall_time={}))
-    assert main(["run", "x.toml", "--workers", "3", "--scheduler", "tcp://h:8786"]) == 0
+    case = str(ROOT / "cases" / "cantilever.toml")  # the CLI reads the case before it runs
+    assert main(["run", case, "--workers", "3", "--scheduler", "tcp://h:8786"]) == 0
     assert (seen["workers"], seen["scheduler"]) == (3, "tcp://h:8786")
-    assert main(["run", "x.toml"]) == 0 and (seen["workers"], seen["scheduler"]) == (None, None)
+    assert main(["run", case]) == 0 and (seen["workers"], seen["scheduler"]) == (None, None)
