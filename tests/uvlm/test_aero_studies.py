@@ -31,23 +31,17 @@ DT = 1.0 / (8 * U)  # c / (M U)
 
 
 def strip(study, alpha=0.0, n_elem=4, wake_rows=120, span=1000.0, M=8):
-    """Case text: a flat plate of chord 1 m along y_a (beam at the quarter chord, the origin of a there),
-    ``n_elem`` spanwise and ``M`` chordwise panels, V 10 m/s, then the ``study`` tables."""
+    """Case text: a flat plate of chord 1 m along y_a (beam at the quarter chord, the origin of a there:
+    a reference line, no section, no [boundary]), ``n_elem`` spanwise and ``M`` chordwise panels,
+    V 10 m/s, then the ``study`` tables."""
     return f"""
 [case]
 name = "strip"
-[sections.line]
-stiffness = {{ EA = 1.0, GA_y = 1.0, GA_z = 1.0, GJ = 1.0, EI_y = 1.0, EI_z = 1.0 }}
-mass_per_length = 0.0
 [beams.wing]
 start = [0.0, {-span / 2}, 0.0]
 end = [0.0, {span / 2}, 0.0]
 n_elem = {n_elem}
-section = "line"
 y_ref = [-1.0, 0.0, 0.0]
-[boundary]
-kind = "clamped"
-nodes = ["wing.start"]
 [[surfaces]]
 name = "plate"
 beam = "wing"
@@ -199,6 +193,46 @@ def test_pitch_and_plunge_through_the_fmu_vs_theodorsen(tmp_path):
     assert abs(np.degrees(np.angle(Cm / Cm_ref))) < 5.0
 
 
+@pytest.mark.slow  # two FMUs built and run: 11 s on busy cores
+def test_all_moving_control_through_the_fmu_is_the_frame_pitch(tmp_path):
+    """The strip made all-moving about its quarter chord (the hinge on the beam) and turned by its control,
+    delta = 1 deg sin(w t) at k = 0.5 (the FMU's inputs delta_plate, delta_dot_plate), two periods from an
+    impulsive start, M = 4: the CL and Cm histories of the same pitch of frame a to round-off (measured
+    4e-15 of the largest value; the library's test, tests/uvlm/test_controls.py, compares both with
+    Theodorsen)."""
+    k, theta0, M = 0.5, np.radians(1.0), 4
+    t_end = 2 * 2 * np.pi * B / (k * U)
+    histories = {}
+    for name, motion in (("frame", f"pitch = {{ amplitude = {theta0}, reduced_frequency = {k} }}"),
+                         ("control", f"control = {{ name = 'plate', amplitude = {theta0}, reduced_frequency = {k} }}")):
+        text = strip(f"[study]\nrun = ['aero_unsteady']\n[study.aero_unsteady]\nt_end = {t_end}\nthreads = 1\n{motion}",
+                     n_elem=1, wake_rows=15 * M, M=M)
+        hinge = "control = { name = 'plate', kind = 'all_moving', hinge = 0.25 }"
+        text = text.replace(f"M = {M}\n", f"M = {M}\n{hinge}\n", 1)
+        result = run_text(tmp_path, text, name).results["aero_unsteady"]
+        histories[name], _ = read_table(result.files["aero_unsteady_csv"])
+    frame, control = histories["frame"], histories["control"]
+    np.testing.assert_allclose(control["delta"], frame["theta"], rtol=0, atol=1e-15)
+    for c in ("CL", "Cm"):
+        scale = np.abs(frame[c]).max()
+        np.testing.assert_allclose(control[c], frame[c], rtol=0, atol=1e-12 * scale, err_msg=c)
+    assert abs(control["CL"]).max() > 0.05
+
+
+def test_shipped_all_moving_case_is_plate_pitch_by_its_control():
+    """cases/plate_allmoving.toml is cases/plate_pitch.toml with the frame pitch replaced by the same
+    harmonic of its all-moving control about the same axis (the hinge on the beam at c/4, the pitch point
+    the origin of a there): the same lattice, wake, flight condition and motion."""
+    moving, pitched = (Case.from_toml(CASES / f"{n}.toml") for n in ("plate_allmoving", "plate_pitch"))
+    a, b = moving.study.aero_unsteady, pitched.study.aero_unsteady
+    assert moving.controls == ("plate",) and moving.surfaces[0].control_kind == "all_moving"
+    assert moving.surfaces[0].hinge_fraction == 0.25  # the elastic axis: the beam, the pitch point
+    np.testing.assert_array_equal(moving.surfaces[0].xi_a, pitched.surfaces[0].xi_a)
+    assert moving.uvlm_params().wake_rows == pitched.uvlm_params().wake_rows and a.t_end == b.t_end
+    assert (a.control.amplitude, a.control.reduced_frequency) == (b.pitch.amplitude, b.pitch.reduced_frequency)
+    assert b.pitch.point == (0.0, 0.0, 0.0) and b.pitch.axis == (0.0, 1.0, 0.0) and a.pitch is None
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("k", [0.1, 0.25, 0.5])
 @pytest.mark.parametrize("motion", ["pitch", "plunge"])
@@ -259,7 +293,6 @@ def test_reference_defaults_are_the_main_wing():
 start = [4.0, -1.0, 0.0]
 end = [4.0, 1.0, 0.0]
 n_elem = 2
-section = "line"
 y_ref = [-1.0, 0.0, 0.0]
 [[surfaces]]
 name = "tail"
@@ -295,6 +328,33 @@ def test_bad_aero_study_keys_are_named(table, message):
     with pytest.raises(CaseError) as e:
         Case.from_string(strip(table))
     assert message in str(e.value) and "\n" not in str(e.value)
+
+
+SECTION = """
+[sections.line]
+stiffness = { EA = 1.0, GA_y = 1.0, GA_z = 1.0, GJ = 1.0, EI_y = 1.0, EI_z = 1.0 }
+mass_per_length = 0.0
+"""
+
+
+@pytest.mark.parametrize("kind", ["static", "modal", "simulate", "trim"])
+@pytest.mark.parametrize("given, missing", [("", "beams.wing.section"),
+                                            (SECTION + "[beams.wing]\nsection = 'line'", "boundary")])
+def test_aero_only_case_refuses_a_beam_study_naming_the_missing_key(tmp_path, kind, given, missing):
+    """The strip (surfaces and the study only) is a case; a beam study of it is refused in one line naming
+    the first missing key (the beam's section, then [boundary]), from the file and from run_case's kinds."""
+    case = Case.from_string(strip("[study]\nrun = ['aero_steady']"))
+    assert case.structure.lines_only == ("wing",) and case.boundary.kind == "none"
+    text = strip(f"[study]\nrun = ['{kind}']")
+    if given:  # the section through a base file: [beams.wing] is merged key by key
+        (tmp_path / "base.toml").write_text(strip(""))
+        text = f"[case]\nbase = 'base.toml'\n{given}\n[study]\nrun = ['{kind}']\n"
+    path = tmp_path / "case.toml"
+    path.write_text(text)
+    with pytest.raises(CaseError) as e:
+        run_case(path, tmp_path / "out", plots=False)
+    assert str(e.value).startswith(f"{missing}: missing: study.run has '{kind}', which solves the beam")
+    assert "\n" not in str(e.value)
 
 
 def test_aero_study_needs_surfaces(tmp_path):

@@ -95,30 +95,54 @@ def ring_corners(X):
     return np.einsum("mk,kn...->mn...", _ring_map(X.shape[0] - 1), X)
 
 
-def deflected_xi(surface, delta, R0_a):
-    """xi_a (N+1, M+1, 3) with the control's points rotated by delta about the hinge line: a flap's
-    points aft of its hinge lattice point, every point of an all-moving surface (about the chord-line
-    point at hinge_fraction of each section).
-
-    The hinge line runs through the hinge points of the reference lattice (R0_a: beam
-    node reference positions); its local direction is the spanwise tangent there.
-    """
+def control_hinge(surface, R0_a):
+    """(first, hinge, axis) of the surface's control, or None without one: the rotating points are
+    xi[:, first:] (a flap's aft of its hinge lattice point, every point of an all-moving surface),
+    hinge (N+1, 3) the hinge-line point of every section (a flap's hinge lattice point, the chord-line
+    point at hinge_fraction of an all-moving surface) and axis (N+1, 3) the unit hinge direction
+    there, the spanwise tangent of the hinge line of the reference lattice (R0_a: beam node
+    reference positions), in the section frame of xi."""
     xi = surface.xi_a
-    if surface.control_index < 0 or delta == 0.0:
-        return xi
+    if surface.control_index < 0:
+        return None
     if surface.control_kind == "all_moving":
         first, f = 0, surface.hinge_fraction
         hinge = (1.0 - f) * xi[:, 0] + f * xi[:, -1]
     elif surface.hinge_index < surface.M:
         first, hinge = surface.hinge_index + 1, xi[:, surface.hinge_index]
     else:
-        return xi
+        return None
     axis = np.gradient(R0_a[surface.node_indices] + hinge, axis=0)
-    axis /= np.linalg.norm(axis, axis=-1, keepdims=True)
+    return first, hinge, axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+
+
+def deflected_xi(surface, delta, R0_a):
+    """xi_a (N+1, M+1, 3) with the control's points rotated by delta about the hinge line
+    (control_hinge)."""
+    xi = surface.xi_a
+    control = control_hinge(surface, R0_a)
+    if control is None or delta == 0.0:
+        return xi
+    first, hinge, axis = control
     C = crv_to_rotation(delta * axis)
     out = xi.astype(np.result_type(xi, C))  # complex for a complex-step delta (linear UVLM)
     out[:, first:] = hinge[:, None] + np.einsum("nij,nmj->nmi", C, xi[:, first:] - hinge[:, None])
     return out
+
+
+def control_rate_velocity(surface, xi, delta_dot, R0_a):
+    """Velocity (N+1, M+1, 3) of the deflected section points ``xi`` (deflected_xi) relative to their
+    section when the control turns at delta_dot [rad/s]: omega_delta x (xi - xi_hinge), omega_delta =
+    delta_dot e_hinge, on the rotating points (control_hinge), zero elsewhere; section frame. It adds
+    to the surface velocity of Eq. 34, so it enters the non-penetration condition (Eq. 3) and the
+    loads (Eqs. 7-9 and the Kutta-Joukowski form) as any lattice velocity does."""
+    control = control_hinge(surface, R0_a)
+    velocity = np.zeros(xi.shape, dtype=np.result_type(xi, delta_dot))
+    if control is None or delta_dot == 0.0:
+        return velocity
+    first, hinge, axis = control
+    velocity[:, first:] = np.cross(delta_dot * axis[:, None], xi[:, first:] - hinge[:, None])
+    return velocity
 
 
 @dataclass
@@ -194,17 +218,20 @@ def panel_normals_and_areas(X):
 
 
 @nb.njit(cache=True)
-def _corners(xi, R_a, C_aB, V_a, Omega_B, C_Ga, p_G, X_a, X_G, X_dot_G, ring_a, ring_G):
+def _corners(xi, xi_dot, R_a, C_aB, V_a, Omega_B, C_Ga, p_G, X_a, X_G, X_dot_G, ring_a, ring_G):
     """Eqs. 33-34 at every corner of one surface, in place: X_a = R_a + C^{aB} xi,
-    X_dot_a = V_a + C^{aB} (Omega_B x xi), their G components, and the ring corners (the quarter-panel
-    shift of ``ring_corners``). xi (N+1, M+1, 3), the section quantities of Eq. 14 at the surface's
-    nodes (N+1, ...), outputs (M+1, N+1, 3); real or complex (the linear UVLM's complex step)."""
+    X_dot_a = V_a + C^{aB} (Omega_B x xi + xi_dot), their G components, and the ring corners (the
+    quarter-panel shift of ``ring_corners``). xi (N+1, M+1, 3) and its rate in the section xi_dot
+    (control_rate_velocity), the section quantities of Eq. 14 at the surface's nodes (N+1, ...),
+    outputs (M+1, N+1, 3); real or complex (the linear UVLM's complex step)."""
     M = xi.shape[1] - 1
     for j in range(xi.shape[0]):
         w0, w1, w2 = Omega_B[j, 0], Omega_B[j, 1], Omega_B[j, 2]
         for m in range(M + 1):
             x0, x1, x2 = xi[j, m, 0], xi[j, m, 1], xi[j, m, 2]
-            y0, y1, y2 = w1 * x2 - w2 * x1, w2 * x0 - w0 * x2, w0 * x1 - w1 * x0
+            y0 = w1 * x2 - w2 * x1 + xi_dot[j, m, 0]
+            y1 = w2 * x0 - w0 * x2 + xi_dot[j, m, 1]
+            y2 = w0 * x1 - w1 * x0 + xi_dot[j, m, 2]
             for i in range(3):
                 X_a[m, j, i] = R_a[j, i] + C_aB[j, i, 0] * x0 + C_aB[j, i, 1] * x1 + C_aB[j, i, 2] * x2
                 X_dot_G[m, j, i] = V_a[j, i] + C_aB[j, i, 0] * y0 + C_aB[j, i, 1] * y1 + C_aB[j, i, 2] * y2
@@ -223,17 +250,21 @@ def _corners(xi, R_a, C_aB, V_a, Omega_B, C_Ga, p_G, X_a, X_G, X_dot_G, ring_a, 
 
 
 def surface_geometry(surface, inputs, R0_a, xi=None, sections=None):
-    """SurfaceGeometry from validated UVLMInputs (Eqs. 33-34 with the velocities of Eq. 14); R0_a reference
-    nodes; xi the surface's section points (default ``deflected_xi`` at the inputs' deflection); sections
-    ``rotations.section_velocities`` of all nodes if known. Complex inputs give a complex lattice (complex step)."""
+    """SurfaceGeometry from validated UVLMInputs (Eqs. 33-34 with the velocities of Eq. 14, plus a turning
+    control's control_rate_velocity); R0_a reference nodes; xi the surface's section points (default
+    ``deflected_xi`` at the inputs' deflection); sections ``rotations.section_velocities`` of all nodes if
+    known. Complex inputs give a complex lattice (complex step)."""
     nodes = surface.node_indices
+    control = surface.control_index
+    delta, delta_dot = (inputs.delta[control], inputs.delta_dot[control]) if control >= 0 else (0.0, 0.0)
     if xi is None:
-        xi = deflected_xi(surface, inputs.delta[surface.control_index] if surface.control_index >= 0 else 0.0, R0_a)
+        xi = deflected_xi(surface, delta, R0_a)
     if sections is None:
         sections = section_velocities(inputs.Psi, inputs.R_a, inputs.R_a_dot, inputs.Psi_dot, inputs.v_a,
                                       inputs.omega_a)
     C_aB, V_a, _, Omega_B = (f[nodes] for f in sections)
-    fields = (xi, inputs.R_a[nodes], C_aB, V_a, Omega_B, quat_to_rotation(inputs.quat), inputs.p_G)
+    fields = (xi, control_rate_velocity(surface, xi, delta_dot, R0_a), inputs.R_a[nodes], C_aB, V_a, Omega_B,
+              quat_to_rotation(inputs.quat), inputs.p_G)
     dtype = np.result_type(*fields, float)
     out = [np.empty((xi.shape[1], xi.shape[0], 3), dtype) for _ in range(5)]
     _corners(*(np.ascontiguousarray(f, dtype=dtype) for f in fields), *out)
