@@ -126,19 +126,28 @@ class NewmarkIntegrator:
         fixed = ~s.free[:state.q.size].reshape(state.q.shape)
         q_pred[fixed], qd_pred[fixed] = state.q[fixed], 0.0
 
+        last = {}
+
         def unpack(x):
-            qdd, a_rb = s.unpack(np.zeros_like(state.q), x)
-            return q_pred + dt ** 2 * b * qdd, qd_pred + dt * g * qdd, qdd, self._frame(state, frame, a_rb, dt)
+            """q, qd, qdd and the frame of iterate x; the last one is kept (the tangent and the
+            step's result are taken at the iterate whose residual was just evaluated)."""
+            key = x.tobytes()
+            if key not in last:
+                qdd, a_rb = s.unpack(np.zeros_like(state.q), x)
+                last.clear()
+                last[key] = (q_pred + dt ** 2 * b * qdd, qd_pred + dt * g * qdd, qdd,
+                             self._frame(state, frame, a_rb, dt))
+            return last[key]
 
         def residual(x):
             return s.reduced_residual(*unpack(x), loads)
 
-        def jacobian(x):
-            return s.jacobian(*unpack(x), loads, b * dt ** 2, g * dt, 1.0)
+        def linearise(x):
+            return s.linearise(*unpack(x), loads, b * dt ** 2, g * dt, 1.0)
 
         x0 = s.pack(state.qdd, np.r_[state.frame.v_a_dot, state.frame.omega_a_dot])
         scale = self._force_scale(state, loads)
-        x, it, rel = newton(residual, jacobian, x0, self.settings.newton, scale,
+        x, it, rel = newton(residual, linearise, x0, self.settings.newton, scale,
                             f"Newmark step at t = {state.t + dt:.6g} s", modified)
         q, qd, qdd, fr = unpack(x)
         if np.any(np.linalg.norm(q[:, 3:], axis=1) > 2 * np.pi - 0.5):

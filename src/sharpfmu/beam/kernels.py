@@ -84,16 +84,17 @@ def section_dynamics(Psi, R, Rd, Rdd, Psid, Psidd, MB, rb, g_a):
 
 
 @njit(cache=True)
-def _element(Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a, r, Psi_work):
+def _element(Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a, r, Psi_work, stiffness):
     """Residual of one element into r (6 nn + 6, zeroed here); nodal arrays (nn, 6);
-    ``Psi_work`` (nn, 3) receives the element-continuous CRVs."""
+    ``Psi_work`` (nn, 3) receives the element-continuous CRVs; ``stiffness``: include the
+    internal forces (off: inertia and gravity only)."""
     nn = q.shape[0]
     r[:] = 0
     ref = _row(q, 0, 3)
     for j in range(nn):
         Psi_work[j] = equivalent_near(_row(q, j, 3), ref)
     z = (0j, 0j, 0j)
-    for g in range(Ns.shape[0]):
+    for g in range(Ns.shape[0] if stiffness else 0):
         Pg, Pp, Rp = z, z, z
         for j in range(nn):
             Pg = axpy(Ns[g, j], _row(Psi_work, j, 0), Pg)
@@ -148,11 +149,15 @@ def _node(ML, has_mass, q, qd, qdd, rb, g_a, F_a, F_B, r):
 
 
 @njit(cache=True)
-def element_blocks(conn, Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a, coef, with_jacobian):
+def element_blocks(conn, Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a, coef, with_jacobian, active,
+                   stiffness):
     """Residuals (e, 6 nn + 6) and, if asked, Jacobian blocks (e, 6 nn + 6, 6 nn + 6) of all
-    elements; ``coef = (c_q, c_qd, c_qdd)`` weights the complex-step perturbation. Serial: a
-    numba parallel loop halves the Jacobian on an idle 2-core machine but stalls ~20 ms per
-    call when the cores are busy (measured), against 0.1-1.5 ms serial."""
+    elements; ``coef = (c_q, c_qd, c_qdd)`` weights the complex-step perturbation; only the
+    columns of the local DOFs ``active`` (e, 6 nn + 6) are evaluated (the others stay 0: DOFs
+    that are fixed). ``stiffness``: include the internal forces (off: inertia and gravity; the
+    rigid-body columns never need them, they depend on q alone). Serial: a numba parallel loop
+    halves the Jacobian on an idle 2-core machine but stalls ~20 ms per call when the cores are
+    busy (measured), against 0.1-1.5 ms serial."""
     ne, nn = conn.shape
     nl = 6 * nn + 6
     res = np.zeros((ne, nl))
@@ -168,22 +173,25 @@ def element_blocks(conn, Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a
         rbe[0] = rb
         r = np.zeros(nl, dtype=np.complex128)
         work = np.zeros((nn, 3), dtype=np.complex128)
-        _element(Ns, dNs[e], wJs[e], SB[e], R0p[e], Nm, wJm[e], MB[e], qe[0], qe[1], qe[2], rbe, ga, r, work)
+        args = (Ns, dNs[e], wJs[e], SB[e], R0p[e], Nm, wJm[e], MB[e])
+        _element(*args, qe[0], qe[1], qe[2], rbe, ga, r, work, stiffness)
         res[e] = r.real
         if with_jacobian:
             for col in range(nl):
+                if not active[e, col]:
+                    continue
                 if col < 6 * nn:
                     j, k = col // 6, col % 6
                     for d in range(3):
                         qe[d, j, k] += coef[d] * _H * 1j
-                    _element(Ns, dNs[e], wJs[e], SB[e], R0p[e], Nm, wJm[e], MB[e], qe[0], qe[1], qe[2], rbe, ga, r, work)
+                    _element(*args, qe[0], qe[1], qe[2], rbe, ga, r, work, stiffness)
                     for d in range(3):
                         qe[d, j, k] = qe[d, j, k].real
                 else:
                     k = col - 6 * nn
                     rbe[0, k] += coef[1] * _H * 1j
                     rbe[0, 6 + k] += coef[2] * _H * 1j
-                    _element(Ns, dNs[e], wJs[e], SB[e], R0p[e], Nm, wJm[e], MB[e], qe[0], qe[1], qe[2], rbe, ga, r, work)
+                    _element(*args, qe[0], qe[1], qe[2], rbe, ga, r, work, False)
                     rbe[0] = rb
                 for i in range(nl):
                     jac[e, i, col] = r[i].imag / _H
@@ -191,8 +199,10 @@ def element_blocks(conn, Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a
 
 
 @njit(cache=True)
-def node_blocks(ML, q, qd, qdd, rb, g_a, F_a, F_B, coef, with_jacobian):
-    """Residuals (n, 12) and, if asked, Jacobian blocks (n, 12, 12) of every node."""
+def node_blocks(ML, q, qd, qdd, rb, g_a, F_a, F_B, coef, with_jacobian, active):
+    """Residuals (n, 12) and, if asked, Jacobian blocks (n, 12, 12) of every node; only the
+    columns ``active`` (n, 12) are evaluated, and the rigid-body ones only at a lumped mass
+    (nodal loads do not depend on v_a, omega_a)."""
     n = q.shape[0]
     res = np.zeros((n, 12))
     jac = np.zeros((n, 12, 12) if with_jacobian else (0, 12, 12))
@@ -211,6 +221,8 @@ def node_blocks(ML, q, qd, qdd, rb, g_a, F_a, F_B, coef, with_jacobian):
         res[i] = r.real
         if with_jacobian:
             for col in range(12):
+                if not active[i, col] or (col >= 6 and not has_mass):
+                    continue
                 if col < 6:
                     for d in range(3):
                         x[d, 0, col] += coef[d] * _H * 1j

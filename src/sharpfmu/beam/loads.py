@@ -120,11 +120,11 @@ class Engine:
         object.__setattr__(self, "direction", d)
         object.__setattr__(self, "offset", finite_array("offset", self.offset, (3,)))
         finite_number("thrust", self.thrust)
+        object.__setattr__(self, "_unit_load", np.concatenate([d, np.cross(self.offset, d)]))
 
     def follower_load(self, thrust):
-        """Force and moment (6,) in the node triad for a thrust [N]."""
-        F = thrust * self.direction
-        return np.concatenate([F, np.cross(self.offset, F)])
+        """Force and moment (6,) in the node triad for a thrust [N]: ``T (d, offset x d)``."""
+        return thrust * self._unit_load
 
 
 def assemble_loads(loads, gravity, histories, n_nodes, t=None):

@@ -2,7 +2,6 @@
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse.linalg as spla
 
 
 class ConvergenceError(RuntimeError):
@@ -30,13 +29,11 @@ class NewtonSettings:
             raise ValueError(f"contraction: must be in (0, 1), got {self.contraction}")
 
 
-def _factorise(matrix):
-    return spla.splu(matrix, permc_spec="MMD_AT_PLUS_A")  # structurally symmetric
-
-
-def newton(residual, jacobian, x0, settings, scale, what, modified=False):
+def newton(residual, linearise, x0, settings, scale, what, modified=False):
     """Solve ``residual(x) = 0`` from ``x0``; returns (x, iterations, |r|/scale).
 
+    ``linearise(x)``: the residual at x and the LU factors of the tangent there (an object with
+    ``solve``; None where the residual is not finite), from one evaluation of the kernels.
     Full Newton, or ``modified``: the factorised tangent of an earlier iterate is reused
     while each iteration shrinks the residual by ``settings.contraction``; otherwise
     that iteration is redone with the tangent rebuilt at the current iterate. Converged when ``|r| <= tol * scale`` or
@@ -45,15 +42,14 @@ def newton(residual, jacobian, x0, settings, scale, what, modified=False):
     cut the load increment (statics) or the time step (dynamics).
     """
     x = x0.copy()
-    r = residual(x)
+    r, lu = linearise(x)
     rel = np.linalg.norm(r) / scale
-    lu, it = None, 0
+    fresh, it = True, 0
     while it < settings.max_iter:
         if not np.all(np.isfinite(r)):
             raise ConvergenceError(f"{what}: residual is not finite at iteration {it + 1}")
-        fresh = lu is None
-        if fresh:
-            lu = _factorise(jacobian(x))
+        if lu is None:
+            lu, fresh = linearise(x)[1], True
         dx = lu.solve(-r)
         x_new = x + dx
         r_new = residual(x_new)
@@ -69,4 +65,5 @@ def newton(residual, jacobian, x0, settings, scale, what, modified=False):
             return x, it, rel
         if not modified:
             lu = None
+        fresh = False
     raise ConvergenceError(f"{what}: no convergence in {settings.max_iter} iterations (|r|/|f| = {rel:.3e})")
