@@ -1,16 +1,25 @@
-"""Benchmark of the beam (issue 2): time per Newmark step of the HALE wing of Table 4.
+"""Benchmark of the beam (issues 2, 15): time per Newmark step of the HALE wing of Table 4,
+and the beam's share of the coupled HALE step.
 
     python bench/bench_beam.py [--steps 200] [--fmu]
+    python bench/bench_beam.py --hale [--hale-steps 100] [--baseline /path/to/other/tree/src]
 
 Prints, for 16/32/64 elements over the 32 m span, clamped at mid-span and free flying:
 wall time per Newmark step (after a warm-up step, so numba compilation is excluded),
 Newton iterations per step, and the split between the Jacobian kernel, the residual
-kernel and the sparse LU. Numba's compile/cache-load time is measured in a fresh
+kernel and the LU (with one solve). Numba's compile/cache-load time is measured in a fresh
 process and printed apart. With --fmu, the beam FMU of cases/hale_wing.toml is built and
 stepped in fmpy with aerodynamic-like input loads, and its per-step overhead over the
-library is printed. Figures, not assertions.
+library is printed. With --hale, the beam unit of cases/hale_doublet.toml (free flight,
+sigma = 0.2, trimmed start) is stepped through the inputs it received in the coupled
+prescribed-wake run (recorded here first: trim, then the coupled FMUs in fmpy), wall and CPU
+time per step; with --baseline, the same replay also runs on the sharpfmu of another tree
+(e.g. main's src) in alternating subprocesses, and the bench prints the ratio and the largest
+difference of the replayed states between the trees. Figures, not assertions.
 """
 import argparse
+import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -72,17 +81,16 @@ def time_library(n_elem, free, steps):
     n = 50
     t0 = time.perf_counter()
     for _ in range(n):
-        J = system.jacobian(st.q, st.qd, st.qdd, st.frame, loads[0], 1e-4, 1e-2, 1.0)
+        system.jacobian(st.q, st.qd, st.qdd, st.frame, loads[0], 1e-4, 1e-2, 1.0)
     t_jac = (time.perf_counter() - t0) / n
     t0 = time.perf_counter()
     for _ in range(n):
         system.reduced_residual(st.q, st.qd, st.qdd, st.frame, loads[0])
     t_res = (time.perf_counter() - t0) / n
-    import scipy.sparse.linalg as spla
     t0 = time.perf_counter()
     for _ in range(n):
-        spla.splu(J, permc_spec="MMD_AT_PLUS_A").solve(np.ones(J.shape[0]))  # as sharpfmu.beam.newton
-    t_lu = (time.perf_counter() - t0) / n
+        system.linearise(st.q, st.qd, st.qdd, st.frame, loads[0], 1e-4, 1e-2, 1.0)[1].solve(np.ones(system.n_dof))
+    t_lu = (time.perf_counter() - t0) / n - t_jac  # the band + border LU and a solve (sharpfmu.beam.banded)
     return wall, iters / steps, t_jac, t_res, t_lu, system.n_dof
 
 
@@ -157,11 +165,129 @@ def time_fmu(steps):
     return t_inst, t_fmu, t_lib, len(outs)
 
 
+HALE_CASE = ROOT / "cases" / "hale_doublet.toml"
+HALE_DT, HALE_SIGMA = 0.02, 0.2
+
+
+def record_hale(steps, path):
+    """Trim the HALE, run the coupled prescribed-wake doublet for ``steps`` steps in fmpy and save the
+    beam FMU's document, start parameters and the inputs of every step (row 0: at initialisation)."""
+    import zipfile
+    from sharpfmu.master.analyses.trim import TrimProblem, trim
+    from sharpfmu.master.build import build_case
+    from sharpfmu.master.case import load_case
+    from sharpfmu.master.cosim.start import start_values
+    from sharpfmu.master.cosim.system import CoupledSystem
+
+    case = load_case(HALE_CASE)
+    trimmed = trim(TrimProblem(case, HALE_SIGMA, case.study.trim, case.study.static_aeroelastic))
+    with tempfile.TemporaryDirectory() as tmp:
+        fmus = {u: p for u, p in build_case(HALE_CASE, tmp).items() if u in ("uvlm", "beam", "flightdyn")}
+        with zipfile.ZipFile(fmus["beam"]) as z:
+            document = z.read("resources/beam.json").decode()
+        values = start_values(case, fmus, trimmed, {"beam": {"sigma": HALE_SIGMA}})
+        values["uvlm"]["free_wake"] = False
+        with CoupledSystem(fmus, "gauss-seidel", start=values) as system:
+            beam = system.units["beam"]
+            names = beam.names("input")
+            refs = beam.refs(names)
+            start = {p: beam.get(beam.refs([n for n in beam.names("parameter") if n.startswith(p + "[")]))
+                     for p in ("R_a_0", "Psi_0", "quat_0")}
+            inputs = [beam.get(refs)]
+            for k in range(steps):
+                system.step(k * HALE_DT, HALE_DT)
+                inputs.append(beam.get(refs))
+    np.savez(path, document=document, names=np.array(names), inputs=np.array(inputs), **start)
+
+
+def replay_hale(path, out):
+    """Step the beam unit of a recording through its inputs (after one warm-up step, then from the
+    start again); JSON figures on stdout, the states (steps, ...) saved to ``out``."""
+    from dataclasses import replace
+    from sharpfmu.beam import io as beam_io
+    from sharpfmu.beam.params import BeamInputs
+    from sharpfmu.beam.unit import Beam
+    from sharpfmu.common import ports
+
+    rec = np.load(path)
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "beam.json").write_text(str(rec["document"]))
+        params = replace(beam_io.read(Path(tmp) / "beam.json"), sigma=HALE_SIGMA)
+    n, n_eng = params.n_nodes, len(params.engines)
+    names = list(rec["names"])
+
+    def inputs(row):
+        value = dict(zip(names, row))
+        field = lambda base, shape: np.array([value[v] for v in ports.structured_names(base, shape)]).reshape(shape)
+        return BeamInputs.at_rest(params, F_a=field("F_a", (n, 3)), M_a=field("M_a", (n, 3)),
+                                  thrust=field("thrust", (n_eng,)))
+
+    U = [inputs(row) for row in rec["inputs"]]
+    beam = Beam(params, U[0], R_a_0=rec["R_a_0"].reshape(n, 3), Psi_0=rec["Psi_0"].reshape(n, 3),
+                quat_0=rec["quat_0"])
+    start = beam.save()
+    beam.step(0.0, HALE_DT, U[1])  # warm-up (numba dispatch)
+    beam.restore(start)
+    states, its = [], 0
+    t0, c0 = time.perf_counter(), time.process_time()
+    for k in range(1, len(U)):
+        o = beam.step((k - 1) * HALE_DT, HALE_DT, U[k])
+        its += o.newton_iterations
+        states.append(np.concatenate([o.R_a.ravel(), o.Psi.ravel(), o.v_a, o.omega_a, o.quat]))
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    np.save(out, np.array(states))
+    steps = len(U) - 1
+    print(json.dumps({"wall": 1e3 * wall / steps, "cpu": 1e3 * cpu / steps, "newton": its / steps, "dofs": 6 * n}))
+
+
+def time_hale(steps, baseline, repeats):
+    """Record the coupled run, replay it here (and on ``baseline``'s sharpfmu) ``repeats`` times
+    alternately; prints the fastest of each."""
+    with tempfile.TemporaryDirectory() as tmp:
+        rec = Path(tmp) / "hale_inputs.npz"
+        t0 = time.perf_counter()
+        record_hale(steps, rec)
+        print(f"HALE beam unit (cases/hale_doublet.toml, sigma = {HALE_SIGMA}): inputs of {steps} coupled "
+              f"prescribed-wake steps recorded in {time.perf_counter() - t0:.0f} s")
+        trees = {"this tree": None} if baseline is None else {"baseline": baseline, "this tree": None}
+        runs = {name: [] for name in trees}
+        for _ in range(repeats):
+            for name, src in trees.items():
+                env = dict(os.environ)
+                if src is not None:
+                    env["PYTHONPATH"] = str(src)
+                out = Path(tmp) / f"{name.replace(' ', '_')}.npy"
+                proc = subprocess.run([sys.executable, __file__, "--replay", str(rec), str(out)], env=env,
+                                      capture_output=True, text=True, cwd=ROOT)
+                if proc.returncode:
+                    raise RuntimeError(f"replay on {name} failed:\n{proc.stderr}")
+                runs[name].append(json.loads(proc.stdout.strip().splitlines()[-1]))
+        best = {name: {k: min(r[k] for r in rs) for k in ("wall", "cpu")} | {"newton": rs[0]["newton"]}
+                for name, rs in runs.items()}
+        for name, b in best.items():
+            print(f"  {name:>9}: {b['wall']:6.2f} ms/step wall, {b['cpu']:6.2f} ms/step CPU, "
+                  f"{b['newton']:.2f} Newton iterations/step (fastest of {repeats})")
+        if baseline is not None:
+            a, b = best["baseline"], best["this tree"]
+            diff = np.abs(np.load(Path(tmp) / "baseline.npy") - np.load(Path(tmp) / "this_tree.npy")).max()
+            print(f"  this tree / baseline: {b['wall'] / a['wall']:.2f} wall, {b['cpu'] / a['cpu']:.2f} CPU; largest "
+                  f"difference of R_a, Psi, v_a, omega_a, quat over the run: {diff:.1e}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--fmu", action="store_true", help="also time the beam FMU in fmpy")
+    ap.add_argument("--hale", action="store_true", help="only the beam unit of the coupled HALE step (replayed)")
+    ap.add_argument("--hale-steps", type=int, default=100, help="coupled steps to record for --hale")
+    ap.add_argument("--baseline", help="src folder of another tree to replay on as well (e.g. main's)")
+    ap.add_argument("--repeats", type=int, default=3, help="alternating replays per tree for --hale")
+    ap.add_argument("--replay", nargs=2, metavar=("RECORDING", "OUT"), help=argparse.SUPPRESS)
     a = ap.parse_args()
+    if a.replay:
+        return replay_hale(*a.replay)
+    if a.hale:
+        return time_hale(a.hale_steps, a.baseline, a.repeats)
     print(f"numba kernels, first call in a fresh process (cache load or compile): {compile_time():.2f} s")
     print(f"HALE wing (Table 4, sigma = {SIGMA}), dt = {DT} s, {a.steps} steps, loads varying every step")
     print(f"{'elements':>8} {'mode':>7} {'DOFs':>5} {'ms/step':>8} {'Newton/step':>11} "
