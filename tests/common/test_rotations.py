@@ -129,3 +129,14 @@ def test_section_velocities_are_inertial_velocities():
     np.testing.assert_allclose(V_B, np.einsum("nji,nj->ni", C_aB, V_a), atol=1e-14)
     W = np.einsum("nji,njk->nik", rot.crv_to_rotation(Psi), (C1 - C0) / (2 * h))
     np.testing.assert_allclose(Omega_B, np.stack([W[:, 2, 1], W[:, 0, 2], W[:, 1, 0]], axis=1), atol=1e-8)
+
+
+def test_single_quaternion_paths_match_the_stacked_ones():
+    """quat_to_rotation and quat_step of one real quaternion (scalar arithmetic) give the values
+    of the stacked (vectorised) evaluation, to round-off."""
+    quat = rot.rotation_to_quat(Rotation.random(4, random_state=5).as_matrix())
+    omega = np.array([[0.3, -1.2, 0.7], [0.0, 0.0, 0.0], [1e-9, 0.0, 2e-9], [5.0, 4.0, -3.0]])
+    for q, w in zip(quat, omega):
+        np.testing.assert_array_equal(rot.quat_to_rotation(q), rot.quat_to_rotation(q[None])[0])
+        np.testing.assert_allclose(rot.quat_step(q, w, 0.02), rot.quat_step(q[None], w[None], 0.02)[0],
+                                   rtol=0, atol=4e-16)

@@ -17,6 +17,8 @@ differentiation. Trigonometric coefficients are evaluated as even functions of
 ``phi^2`` with Taylor series below ``phi = 0.1``, so all functions are smooth and exact
 to round-off near ``Psi = 0``.
 """
+import math
+
 import numpy as np
 
 _SMALL_PHI2 = 1e-2  # below this phi^2 the Taylor series are exact to ~1e-16
@@ -157,6 +159,12 @@ def crv_rescale(Psi):
 def quat_to_rotation(quat):
     """``C^{Ga}`` of Eq. (29) from a scalar-first unit quaternion; shape (..., 3, 3)."""
     quat = np.asarray(quat)
+    if quat.shape == (4,) and quat.dtype == np.float64:  # one real quaternion: the same sums in floats
+        z0, z1, z2, z3 = quat.tolist()
+        a = 2 * (z0 * z0) - 1
+        return np.array([[a + 2 * (z1 * z1), 2 * (z1 * z2 - z0 * z3), 2 * (z1 * z3 + z0 * z2)],
+                         [2 * (z2 * z1 + z0 * z3), a + 2 * (z2 * z2), 2 * (z2 * z3 - z0 * z1)],
+                         [2 * (z3 * z1 - z0 * z2), 2 * (z3 * z2 + z0 * z1), a + 2 * (z3 * z3)]])
     z0 = quat[..., 0]
     zv = quat[..., 1:]
     eye = np.broadcast_to(np.eye(3), zv.shape + (3,))
@@ -173,7 +181,12 @@ def rotation_to_quat(C):
 
 
 def quat_multiply(p, q):
-    """Hamilton product ``p * q`` (scalar-first): rotation q followed by p in the fixed frame."""
+    """Hamilton product ``p * q`` (scalar-first): rotation q followed by p in the fixed frame;
+    of two lists of 4 floats, a list."""
+    if isinstance(p, list):
+        (p0, p1, p2, p3), (q0, q1, q2, q3) = p, q
+        return [p0 * q0 - p1 * q1 - p2 * q2 - p3 * q3, p0 * q1 + p1 * q0 + p2 * q3 - p3 * q2,
+                p0 * q2 - p1 * q3 + p2 * q0 + p3 * q1, p0 * q3 + p1 * q2 - p2 * q1 + p3 * q0]
     p0, p1, p2, p3 = (p[..., k] for k in range(4))
     q0, q1, q2, q3 = (q[..., k] for k in range(4))
     return np.stack([p0 * q0 - p1 * q1 - p2 * q2 - p3 * q3,
@@ -197,8 +210,15 @@ def quat_step(quat, omega_a, dt):
     ``zeta(t+dt) = zeta(t) * (cos(|w| dt/2), sin(|w| dt/2) w/|w|)`` in the product
     convention of Eq. (29) (body-frame increment on the right). Renormalised.
     """
-    half = 0.5 * np.asarray(omega_a, dtype=float) * dt
+    quat, omega_a = np.asarray(quat, dtype=float), np.asarray(omega_a, dtype=float)
+    if quat.shape == (4,) and omega_a.shape == (3,):  # one rotation (a step of the beam): in floats
+        h = (0.5 * omega_a * dt).tolist()
+        theta = math.hypot(*h)
+        s = math.sin(theta) / theta if theta > 0.0 else 1.0
+        out = quat_multiply(quat.tolist(), [math.cos(theta), s * h[0], s * h[1], s * h[2]])
+        return np.array(out) / math.hypot(*out)
+    half = 0.5 * omega_a * dt
     theta = np.sqrt(np.sum(half * half, axis=-1))
     inc = np.concatenate([np.cos(theta)[..., None], np.sinc(theta / np.pi)[..., None] * half], axis=-1)
-    out = quat_multiply(np.asarray(quat, dtype=float), inc)
+    out = quat_multiply(quat, inc)
     return out / np.sqrt(np.sum(out * out, axis=-1))[..., None]
