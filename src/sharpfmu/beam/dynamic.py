@@ -14,7 +14,7 @@ The quaternion of frame a is advanced by the exact solution of Eq. (28) with the
 angular velocity of the step, and the position of its origin by the trapezoidal rule
 on Eq. (29).
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse.linalg as spla
@@ -153,12 +153,9 @@ class NewmarkIntegrator:
         if np.any(np.linalg.norm(q[:, 3:], axis=1) > 2 * np.pi - 0.5):
             raise ConvergenceError("Newmark step: a nodal rotation relative to frame a approaches 2 pi "
                                    "(CRV singularity); attach frame a closer to the structure")
-        out = state.copy()
-        out.q, out.qd, out.qdd, out.frame = q, qd, qdd, fr
         C0, C1 = quat_to_rotation(state.frame.quat), quat_to_rotation(fr.quat)
-        out.p_G = state.p_G + 0.5 * dt * (C0 @ state.frame.v_a + C1 @ fr.v_a)
-        out.t = state.t + dt
-        return out, StepInfo(it, rel)
+        p_G = state.p_G + 0.5 * dt * (C0 @ state.frame.v_a + C1 @ fr.v_a)
+        return replace(state, q=q, qd=qd, qdd=qdd, frame=fr, p_G=p_G, t=state.t + dt), StepInfo(it, rel)
 
     def _force_scale(self, state, loads):
         """Force level for the relative residual: applied loads, inertia, or 1 N."""
