@@ -133,10 +133,12 @@ def test_section_velocities_are_inertial_velocities():
 
 def test_single_quaternion_paths_match_the_stacked_ones():
     """quat_to_rotation and quat_step of one real quaternion (scalar arithmetic) give the values
-    of the stacked (vectorised) evaluation, to round-off."""
+    of the stacked (vectorised) evaluation bit for bit (the flight dynamics' bit-exact tests
+    rest on them)."""
     quat = rot.rotation_to_quat(Rotation.random(4, random_state=5).as_matrix())
     omega = np.array([[0.3, -1.2, 0.7], [0.0, 0.0, 0.0], [1e-9, 0.0, 2e-9], [5.0, 4.0, -3.0]])
+    omega = np.vstack([omega, np.random.default_rng(6).normal(size=(200, 3))])
+    quat = np.vstack([quat, rot.rotation_to_quat(Rotation.random(200, random_state=7).as_matrix())])
     for q, w in zip(quat, omega):
         np.testing.assert_array_equal(rot.quat_to_rotation(q), rot.quat_to_rotation(q[None])[0])
-        np.testing.assert_allclose(rot.quat_step(q, w, 0.02), rot.quat_step(q[None], w[None], 0.02)[0],
-                                   rtol=0, atol=4e-16)
+        np.testing.assert_array_equal(rot.quat_step(q, w, 0.02), rot.quat_step(q[None], w[None], 0.02)[0])

@@ -211,12 +211,12 @@ def quat_step(quat, omega_a, dt):
     convention of Eq. (29) (body-frame increment on the right). Renormalised.
     """
     quat, omega_a = np.asarray(quat, dtype=float), np.asarray(omega_a, dtype=float)
-    if quat.shape == (4,) and omega_a.shape == (3,):  # one rotation (a step of the beam): in floats
+    if quat.shape == (4,) and omega_a.shape == (3,):  # one rotation: the same operations in floats
         h = (0.5 * omega_a * dt).tolist()
-        theta = math.hypot(*h)
-        s = math.sin(theta) / theta if theta > 0.0 else 1.0
-        out = quat_multiply(quat.tolist(), [math.cos(theta), s * h[0], s * h[1], s * h[2]])
-        return np.array(out) / math.hypot(*out)
+        theta = math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
+        s = np.sinc(theta / np.pi)
+        out = quat_multiply(quat.tolist(), [np.cos(theta), s * h[0], s * h[1], s * h[2]])
+        return np.array(out) / math.sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3])
     half = 0.5 * omega_a * dt
     theta = np.sqrt(np.sum(half * half, axis=-1))
     inc = np.concatenate([np.cos(theta)[..., None], np.sinc(theta / np.pi)[..., None] * half], axis=-1)
