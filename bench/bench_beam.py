@@ -6,8 +6,9 @@ and the beam's share of the coupled HALE step.
 
 Prints, for 16/32/64 elements over the 32 m span, clamped at mid-span and free flying:
 wall time per Newmark step (after a warm-up step, so numba compilation is excluded),
-Newton iterations per step, and the split between the Jacobian kernel, the residual
-kernel and the LU (with one solve). Numba's compile/cache-load time is measured in a fresh
+Newton iterations per step, the Jacobian (sparse, as the linear analyses take it), a
+residual, and a Newton tangent (``BeamSystem.linearise``: residual, Jacobian and its band +
+border LU) with one solve. Numba's compile/cache-load time is measured in a fresh
 process and printed apart. With --fmu, the beam FMU of cases/hale_wing.toml is built and
 stepped in fmpy with aerodynamic-like input loads, and its per-step overhead over the
 library is printed. With --hale, the beam unit of cases/hale_doublet.toml (free flight,
@@ -90,8 +91,8 @@ def time_library(n_elem, free, steps):
     t0 = time.perf_counter()
     for _ in range(n):
         system.linearise(st.q, st.qd, st.qdd, st.frame, loads[0], 1e-4, 1e-2, 1.0)[1].solve(np.ones(system.n_dof))
-    t_lu = (time.perf_counter() - t0) / n - t_jac  # the band + border LU and a solve (sharpfmu.beam.banded)
-    return wall, iters / steps, t_jac, t_res, t_lu, system.n_dof
+    t_lin = (time.perf_counter() - t0) / n  # residual, Jacobian, band + border LU (sharpfmu.beam.banded), a solve
+    return wall, iters / steps, t_jac, t_res, t_lin, system.n_dof
 
 
 def compile_time():
@@ -291,12 +292,12 @@ def main():
     print(f"numba kernels, first call in a fresh process (cache load or compile): {compile_time():.2f} s")
     print(f"HALE wing (Table 4, sigma = {SIGMA}), dt = {DT} s, {a.steps} steps, loads varying every step")
     print(f"{'elements':>8} {'mode':>7} {'DOFs':>5} {'ms/step':>8} {'Newton/step':>11} "
-          f"{'jac ms':>7} {'res ms':>7} {'LU ms':>6}")
+          f"{'jac ms':>7} {'res ms':>7} {'linearise + solve ms':>20}")
     for n_elem in (16, 32, 64):
         for free in (False, True):
             wall, its, tj, tr, tl, ndof = time_library(n_elem, free, a.steps)
             print(f"{n_elem:8d} {'free' if free else 'clamped':>7} {ndof:5d} {1e3 * wall:8.2f} {its:11.2f} "
-                  f"{1e3 * tj:7.3f} {1e3 * tr:7.3f} {1e3 * tl:6.3f}")
+                  f"{1e3 * tj:7.3f} {1e3 * tr:7.3f} {1e3 * tl:20.3f}")
     if a.fmu:
         t_inst, t_fmu, t_lib, n_out = time_fmu(a.steps)
         print(f"beam FMU (cases/hale_wing.toml, {n_out} Real outputs read every step): instantiate {t_inst:.2f} s, "
