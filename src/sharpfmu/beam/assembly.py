@@ -76,7 +76,7 @@ class BeamSystem:
         slots, self._slot = np.unique(c * self.n_dof + r, return_inverse=True)
         self._csc_indices = (slots % self.n_dof).astype(np.int32)
         self._csc_indptr = np.searchsorted(slots // self.n_dof, np.arange(self.n_dof + 1)).astype(np.int32)
-        self._band = BorderedBand(r, c, self.n_dof, 6 if self.free_flight else 0)
+        self._band = BorderedBand(r, c, self.n_dof, int(self.free[6 * self.model.n_nodes:].sum()))  # free v_a, omega_a last
 
     # ---- state vectors -------------------------------------------------------------
     def gravity_and_dead_loads(self, loads, quat):
