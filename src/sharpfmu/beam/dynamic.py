@@ -14,7 +14,7 @@ The quaternion of frame a is advanced by the exact solution of Eq. (28) with the
 angular velocity of the step, and the position of its origin by the trapezoidal rule
 on Eq. (29).
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse.linalg as spla
@@ -126,30 +126,36 @@ class NewmarkIntegrator:
         fixed = ~s.free[:state.q.size].reshape(state.q.shape)
         q_pred[fixed], qd_pred[fixed] = state.q[fixed], 0.0
 
+        last = {}
+
         def unpack(x):
-            qdd, a_rb = s.unpack(np.zeros_like(state.q), x)
-            return q_pred + dt ** 2 * b * qdd, qd_pred + dt * g * qdd, qdd, self._frame(state, frame, a_rb, dt)
+            """q, qd, qdd and the frame of iterate x; the last one is kept (the tangent and the
+            step's result are taken at the iterate whose residual was just evaluated)."""
+            key = x.tobytes()
+            if key not in last:
+                qdd, a_rb = s.unpack(np.zeros_like(state.q), x)
+                last.clear()
+                last[key] = (q_pred + dt ** 2 * b * qdd, qd_pred + dt * g * qdd, qdd,
+                             self._frame(state, frame, a_rb, dt))
+            return last[key]
 
         def residual(x):
             return s.reduced_residual(*unpack(x), loads)
 
-        def jacobian(x):
-            return s.jacobian(*unpack(x), loads, b * dt ** 2, g * dt, 1.0)
+        def linearise(x):
+            return s.linearise(*unpack(x), loads, b * dt ** 2, g * dt, 1.0)
 
         x0 = s.pack(state.qdd, np.r_[state.frame.v_a_dot, state.frame.omega_a_dot])
         scale = self._force_scale(state, loads)
-        x, it, rel = newton(residual, jacobian, x0, self.settings.newton, scale,
+        x, it, rel = newton(residual, linearise, x0, self.settings.newton, scale,
                             f"Newmark step at t = {state.t + dt:.6g} s", modified)
         q, qd, qdd, fr = unpack(x)
         if np.any(np.linalg.norm(q[:, 3:], axis=1) > 2 * np.pi - 0.5):
             raise ConvergenceError("Newmark step: a nodal rotation relative to frame a approaches 2 pi "
                                    "(CRV singularity); attach frame a closer to the structure")
-        out = state.copy()
-        out.q, out.qd, out.qdd, out.frame = q, qd, qdd, fr
         C0, C1 = quat_to_rotation(state.frame.quat), quat_to_rotation(fr.quat)
-        out.p_G = state.p_G + 0.5 * dt * (C0 @ state.frame.v_a + C1 @ fr.v_a)
-        out.t = state.t + dt
-        return out, StepInfo(it, rel)
+        p_G = state.p_G + 0.5 * dt * (C0 @ state.frame.v_a + C1 @ fr.v_a)
+        return replace(state, q=q, qd=qd, qdd=qdd, frame=fr, p_G=p_G, t=state.t + dt), StepInfo(it, rel)
 
     def _force_scale(self, state, loads):
         """Force level for the relative residual: applied loads, inertia, or 1 N."""
