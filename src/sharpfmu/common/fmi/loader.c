@@ -15,7 +15,8 @@
         not safe; the operating system reclaims the process),
      4. loads pythonfmu-export.so, to which calls.c forwards every other fmi2 call (returning
         the status the model logged, fmi2Fatal latched), with a logger that always relays
-        warnings and errors and the rest only when debug logging is on.
+        warnings and errors and the rest only when debug logging is on, and orders its exit
+        handlers so that they do not write into freed memory (load_impl).
    Built by sharpfmu.common.fmi.loader with the C compiler; no Python headers are needed. */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -217,6 +218,16 @@ static const char *load_impl(char *detail, size_t size) {
         snprintf(detail, size, "cannot load %s: %s", path, dlerror());
         return detail;
     }
+    /* The binary keeps its Python-state object in a global std::shared_ptr. Its C++ destructor,
+       registered with atexit when the binary is loaded, frees the object at exit; the binary's
+       ELF destructor (finalizePythonInterpreter), run after every atexit handler, then resets
+       that destroyed pointer: a decrement inside the freed block, which corrupts the heap's free
+       lists when the block heads a bin ("corrupted double-linked list" later in the exit).
+       Registered now, after the binary's destructor, finalizePythonInterpreter runs before it
+       (atexit runs the last registered first; at dlclose of this loader when the host unloads
+       it first) and resets the live pointer: both later steps find it empty. */
+    void (*reset_python_state)(void) = (void (*)(void))dlsym(lib, "finalizePythonInterpreter");
+    if (reset_python_state) atexit(reset_python_state);
 #define RESOLVE(name) \
     if ((impl.name = (fmi2##name##TYPE *)dlsym(lib, "fmi2" #name)) == NULL) { \
         snprintf(detail, size, "%s has no fmi2" #name, path); \
