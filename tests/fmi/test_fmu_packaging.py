@@ -186,8 +186,9 @@ print("done")
 def test_a_process_instantiating_an_fmu_repeatedly_exits_cleanly(built):
     """Three instances of one FMU in a process: with pythonfmu 0.7.0's over-release of the entry
     namespace this ended in "corrupted double-linked list" (exit -6) at every run. Slow, not
-    default: a rarer abort at exit remains (once in CI's fresh clone, 0 of about 50 runs here;
-    docs/fmi.md known limits), and a default test must not fail by chance."""
+    default; a rarer abort remained (once in CI's fresh clone, 0 of about 50 runs here): its
+    likely cause, pythonfmu's exit handlers writing into freed memory, is tested in every run
+    by test_fmi_exit.py (docs/fmi.md known limits)."""
     for fmu in (built["beam"], built["uvlm"]):
         run = subprocess.run([sys.executable, "-c", _REPEAT, str(fmu), "3"], capture_output=True, text=True,
                              timeout=300)

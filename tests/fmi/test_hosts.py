@@ -103,5 +103,7 @@ def run_processes(hale, n):
 @pytest.mark.slow
 def test_ten_libcosim_and_ten_fmpy_processes_exit_cleanly(hale):
     """Issue 11: 3 of 14 libcosim runs of the HALE SSP used to abort at exit (exit 134). Slow,
-    not default: a rarer abort at exit remains (docs/fmi.md, known limits)."""
+    not default (20 processes); the likely cause of the rarer abort that remained, pythonfmu's
+    exit handlers writing into freed memory, is tested in every run by test_fmi_exit.py
+    (docs/fmi.md, known limits)."""
     run_processes(hale, 10)
