@@ -17,26 +17,23 @@ import pytest
 PROBE = Path(__file__).with_name("exit_probe.c")
 TCACHE = "glibc.malloc.tcache_count=65535"  # every freed block stays in the per-thread cache
 
-IMPORTS = """
-    import ctypes
-    from fmi_helpers import Instance
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimSlave import CosimLocalSlave
-"""
-HOSTS = {
-    "fmpy": """
+HOSTS = {  # (imports, loaded before the early probe; body: the FMU instantiated, stepped, freed)
+    "fmpy": ("from fmi_helpers import Instance", """
         u = Instance(FMU)
         u.step(0.1, 2)
         u.close()
-    """,
-    "libcosim": """
+    """),
+    "libcosim": ("""
+        from libcosimpy.CosimExecution import CosimExecution
+        from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+        from libcosimpy.CosimSlave import CosimLocalSlave
+    """, """
         log_output_level(CosimLogLevel.WARNING)
         ex = CosimExecution.from_step_size(step_size=100_000_000)
         ex.add_local_slave(CosimLocalSlave(fmu_path=FMU, instance_name="lag"))
         assert ex.step(2)
         del ex
-    """,
+    """),
 }
 
 
@@ -57,8 +54,9 @@ def probe(tmp_path_factory):
 def test_exit_writes_nothing_into_freed_memory(fmus, probe, host):
     """The host's libraries loaded, then the early probe, the FMU run and freed, the late probe."""
     early, late = probe
-    code = (textwrap.dedent(IMPORTS) + f"ctypes.CDLL({str(early)!r}, mode=ctypes.RTLD_GLOBAL)\nFMU = {str(fmus['lag'])!r}\n"
-            + textwrap.dedent(HOSTS[host]) + f"ctypes.CDLL({str(late)!r})\nprint('done')\n")
+    imports, body = (textwrap.dedent(part) for part in HOSTS[host])
+    code = (f"import ctypes\n{imports}\nctypes.CDLL({str(early)!r}, mode=ctypes.RTLD_GLOBAL)\n"
+            f"FMU = {str(fmus['lag'])!r}\n{body}\nctypes.CDLL({str(late)!r})\nprint('done')\n")
     env = dict(os.environ, GLIBC_TUNABLES=TCACHE,
                PYTHONPATH=os.pathsep.join([str(Path(__file__).parent), *sys.path]))
     run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
