@@ -97,7 +97,8 @@ def time_breakdown(M=8, N=32, n_steps=200):
              "lattice geometry (Eqs. 33-34)": "surface_geometry", "loads": "kutta_joukowski_forces",
              "nodal mapping (Eq. 36)": "panel_loads_to_nodes", "LU solve": "lu_solve",
              "input validation": "validated", "state copy": "deepcopy"}
-    return {name: sum(v[3] for k, v in stats.items() if k[2] == fn) / total for name, fn in parts.items()}
+    return {name: sum(v[3] for k, v in stats.items() if k[2] in (fn, fn + "_serial")) / total
+            for name, fn in parts.items()}
 
 
 def cold_compile_seconds():

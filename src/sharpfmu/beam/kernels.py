@@ -25,34 +25,39 @@ from sharpfmu.common.crv_kernels import (add, axpy, coefficients, cross, dtan, d
                                          scale, section_velocities, sub, tan, tan_t)
 
 _H = 1e-30
+# compiled functions of their own, linked and partly inlined by LLVM: numba's inline="always"
+# (kept for the one-line accessors below) retypes a body at every call site: the Table 1 frame's
+# first run compiled 39 s (CPU) with it, 24 s without (bench/bench_cold_start.py), for a Jacobian
+# 15-19 % faster (HALE wing, 32 elements). error_model="numpy": no ZeroDivisionError branches.
+_J = dict(cache=True, error_model="numpy")
 
 
-@njit(cache=True, inline="always")
+@njit(**_J)
 def _mv6(M, a, b):
     """``M [a; b]`` for a 6x6 array M and 3-tuples a, b; returns two 3-tuples."""
     return ((_dot6(M, 0, a, b), _dot6(M, 1, a, b), _dot6(M, 2, a, b)),
             (_dot6(M, 3, a, b), _dot6(M, 4, a, b), _dot6(M, 5, a, b)))
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _dot6(M, i, a, b):
     return M[i, 0] * a[0] + M[i, 1] * a[1] + M[i, 2] * a[2] + M[i, 3] * b[0] + M[i, 4] * b[1] + M[i, 5] * b[2]
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _row(X, i, k):
     """3-tuple ``X[i, k:k+3]``."""
     return (X[i, k], X[i, k + 1], X[i, k + 2])
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _acc(r, k, x):
     r[k] += x[0]
     r[k + 1] += x[1]
     r[k + 2] += x[2]
 
 
-@njit(cache=True, inline="always")
+@njit(**_J)
 def strains_B(co, Psi, Psi_p, Rp_a, R0p_a):
     """Eqs. (10)-(12) at one point, the allocation-free twin of ``element.strains_B``:
     ``(C^{Ba} R_a', gamma, kappa)`` (C^{Ba} R_a' for the variation of gamma) from
@@ -61,7 +66,7 @@ def strains_B(co, Psi, Psi_p, Rp_a, R0p_a):
     return CRp, sub(CRp, R0p_a), tan(co, Psi, Psi_p)
 
 
-@njit(cache=True)
+@njit(**_J)
 def section_dynamics(Psi, R, Rd, Rdd, Psid, Psidd, MB, rb, g_a):
     """Inertia minus gravity per unit length (or per point mass) in the node triad B.
 
@@ -83,7 +88,7 @@ def section_dynamics(Psi, R, Rd, Rdd, Psid, Psidd, MB, rb, g_a):
     return co, e_lin, e_ang
 
 
-@njit(cache=True)
+@njit(**_J)
 def _element(Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a, r, Psi_work):
     """Residual of one element into r (6 nn + 6, zeroed here); nodal arrays (nn, 6);
     ``Psi_work`` (nn, 3) receives the element-continuous CRVs."""
@@ -128,7 +133,7 @@ def _element(Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a, r, Psi_wor
         _acc(r, 6 * nn + 3, add(cross(R, lin_a), scale(wJm[g], rot(co, Pg, e_ang))))
 
 
-@njit(cache=True)
+@njit(**_J)
 def _node(ML, has_mass, q, qd, qdd, rb, g_a, F_a, F_B, r):
     """Residual of the lumped mass (if ``has_mass``) and nodal loads of one node into r (12):
     [node, rigid]."""
@@ -147,7 +152,7 @@ def _node(ML, has_mass, q, qd, qdd, rb, g_a, F_a, F_B, r):
     _acc(r, 9, add(cross(R, lin_a), rot(co, Psi, ang_B)))
 
 
-@njit(cache=True)
+@njit(**_J)
 def element_blocks(conn, Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a, coef, with_jacobian):
     """Residuals (e, 6 nn + 6) and, if asked, Jacobian blocks (e, 6 nn + 6, 6 nn + 6) of all
     elements; ``coef = (c_q, c_qd, c_qdd)`` weights the complex-step perturbation. Serial: a
@@ -190,7 +195,7 @@ def element_blocks(conn, Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a
     return res, jac
 
 
-@njit(cache=True)
+@njit(**_J)
 def node_blocks(ML, q, qd, qdd, rb, g_a, F_a, F_B, coef, with_jacobian):
     """Residuals (n, 12) and, if asked, Jacobian blocks (n, 12, 12) of every node."""
     n = q.shape[0]

@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 
 _SMALL = 1e-2
-_J = dict(cache=True, inline="always")
+_J = dict(cache=True, error_model="numpy")  # see beam.kernels._J
 
 
 @njit(**_J)
@@ -51,7 +51,7 @@ def cross(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@njit(cache=True)
+@njit(**_J)
 def coefficients(psi):
     """``(phi^2, s1, c2, s3, da, db)`` with da = (2-2cos-phi sin)/phi^4 and
     db = (3 sin - 2 phi - phi cos)/phi^5; Taylor series below phi = 0.1."""
@@ -145,7 +145,7 @@ def section_velocities(co, psi, R_a, R_a_dot, psi_dot, v_a, omega_a):
     return V_B, add(omega_rel, omega_B), omega_rel, omega_B
 
 
-@njit(cache=True)
+@njit(**_J)
 def equivalent_near(psi, ref):
     """Equivalent CRV ``Psi (1 + 2 pi k/|Psi|)`` closest to ``ref`` (branch from real parts)."""
     phi = np.sqrt(psi[0].real ** 2 + psi[1].real ** 2 + psi[2].real ** 2)

@@ -20,6 +20,11 @@ import numpy as np
 _INV_FOUR_PI = 1.0 / (4.0 * np.pi)
 _TINY = 1e-300
 _ON_LINE = 1e-16  # (h / |r0|)^2 below which P is on the segment line
+# point-segment pairs above which induced_velocity runs threaded (1.25-1.9x faster on 2 cores from
+# 3e6 pairs, bench/bench_cold_start.py; a launch stalls when the cores are busy); below, one thread:
+# a run that stays below compiles no parallel kernel and starts no thread pool (the 8 x 32 plate's
+# first step with a warm cache: 1.0 -> 0.4 s)
+PARALLEL_PAIRS = 500_000
 
 
 @nb.njit(cache=True, fastmath=True, inline="always")
@@ -46,35 +51,49 @@ def _segment_factor(px, py, pz, ax, ay, az, rx, ry, rz, l4, rc4):
     return cx, cy, cz, (f if c2 > _ON_LINE * l4 else 0.0)
 
 
+@nb.njit(fastmath=True, inline="always")
+def _velocity_at(px, py, pz, A, R, l4, Gamma, rc4):
+    """sum_s v(P; segment s) times 4 pi at one point P = (px, py, pz)."""
+    ux = 0.0
+    uy = 0.0
+    uz = 0.0
+    for s in range(Gamma.shape[0]):
+        cx, cy, cz, f = _segment_factor(px, py, pz, A[0, s], A[1, s], A[2, s],
+                                        R[0, s], R[1, s], R[2, s], l4[s], rc4)
+        f *= Gamma[s]
+        ux += f * cx
+        uy += f * cy
+        uz += f * cz
+    return ux, uy, uz
+
+
 @nb.njit(cache=True, fastmath=True, parallel=True)
 def _velocity_from_segments(P, A, R, l4, Gamma, rc4, out):
     """out[t] = sum_s v(P[t]; segment s); P (T,3), A (3,S) start, R = B - A (3,S), l4 = |R|^4."""
-    S = Gamma.shape[0]
     for t in nb.prange(P.shape[0]):
-        px = P[t, 0]
-        py = P[t, 1]
-        pz = P[t, 2]
-        ux = 0.0
-        uy = 0.0
-        uz = 0.0
-        for s in range(S):
-            cx, cy, cz, f = _segment_factor(px, py, pz, A[0, s], A[1, s], A[2, s],
-                                            R[0, s], R[1, s], R[2, s], l4[s], rc4)
-            f *= Gamma[s]
-            ux += f * cx
-            uy += f * cy
-            uz += f * cz
+        ux, uy, uz = _velocity_at(P[t, 0], P[t, 1], P[t, 2], A, R, l4, Gamma, rc4)
         out[t, 0] = ux * _INV_FOUR_PI
         out[t, 1] = uy * _INV_FOUR_PI
         out[t, 2] = uz * _INV_FOUR_PI
 
 
-@nb.njit(cache=True, fastmath=True, parallel=True)
+@nb.njit(cache=True, fastmath=True)
+def _velocity_from_segments_serial(P, A, R, l4, Gamma, rc4, out):
+    """``_velocity_from_segments`` in one thread, for small sums (no thread start, no parallel compile)."""
+    for t in range(P.shape[0]):
+        ux, uy, uz = _velocity_at(P[t, 0], P[t, 1], P[t, 2], A, R, l4, Gamma, rc4)
+        out[t, 0] = ux * _INV_FOUR_PI
+        out[t, 1] = uy * _INV_FOUR_PI
+        out[t, 2] = uz * _INV_FOUR_PI
+
+
+@nb.njit(cache=True, fastmath=True)
 def _normal_influence(P, n, A, R, l4, column, rc4, out):
-    """out[t, k, column[s]] += n[t, k] . v(P[t]; unit segment s) for the K directions n[t, k]."""
+    """out[t, k, column[s]] += n[t, k] . v(P[t]; unit segment s) for the K directions n[t, k].
+    Serial: a prange loop ran 4x slower on the 8 x 32 plate's matrix (bench/bench_cold_start.py)."""
     S = column.shape[0]
     K = n.shape[1]
-    for t in nb.prange(P.shape[0]):
+    for t in range(P.shape[0]):
         px = P[t, 0]
         py = P[t, 1]
         pz = P[t, 2]
@@ -102,7 +121,8 @@ def induced_velocity(P, A, B, Gamma, core_radius):
     if Gamma.size == 0:
         out[:] = 0.0
         return out
-    _velocity_from_segments(P, *_prepare(A, B), Gamma, float(core_radius) ** 4, out)
+    kernel = _velocity_from_segments if P.shape[0] * Gamma.size > PARALLEL_PAIRS else _velocity_from_segments_serial
+    kernel(P, *_prepare(A, B), Gamma, float(core_radius) ** 4, out)
     return out
 
 
