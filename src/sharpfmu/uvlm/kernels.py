@@ -90,7 +90,7 @@ def _velocity_from_segments_serial(P, A, R, l4, Gamma, rc4, out):
 @nb.njit(cache=True, fastmath=True)
 def _normal_influence(P, n, A, R, l4, column, rc4, out):
     """out[t, k, column[s]] += n[t, k] . v(P[t]; unit segment s) for the K directions n[t, k].
-    Serial: a prange loop ran 4x slower on the 8 x 32 plate's matrix (bench/bench_cold_start.py)."""
+    Serial: a prange loop ran 4x slower on the 8 x 32 plate's matrix (256 x 1024 segments, loaded machine)."""
     S = column.shape[0]
     K = n.shape[1]
     for t in range(P.shape[0]):
