@@ -19,6 +19,25 @@ def test_segment_kernel_matches_closed_form():
     assert np.all(induced_velocity([[0, 0, 0.3], [0, 0, 5.0]], [[0, 0, -1]], [[0, 0, 1]], [1.0], 0.0) == 0.0)
 
 
+@pytest.mark.parametrize("n_points", [3, 300])
+def test_split_segment_matches_closed_form_threaded_or_not(n_points):
+    """The segment of the test above cut into 2000 collinear pieces induces the same velocity (the
+    Biot-Savart integral is additive along the line), in one thread (3 x 2000 point-segment pairs)
+    and threaded (300 x 2000 > kernels.PARALLEL_PAIRS)."""
+    from sharpfmu.uvlm import kernels
+    S = 2000
+    z = np.linspace(-1, 1, S + 1)
+    A, B = np.zeros((S, 3)), np.zeros((S, 3))
+    A[:, 2], B[:, 2] = z[:-1], z[1:]
+    d = np.linspace(0.2, 3.0, n_points)
+    P = np.zeros((n_points, 3))
+    P[:, 0] = d
+    assert (n_points * S > kernels.PARALLEL_PAIRS) == (n_points == 300)
+    v = induced_velocity(P, A, B, np.full(S, 2.0), 0.0)
+    np.testing.assert_allclose(v[:, 1], 2.0 / (4 * np.pi * d) * 2 / np.sqrt(1 + d * d), rtol=1e-11)
+    assert np.all(v[:, [0, 2]] == 0.0)
+
+
 @pytest.mark.parametrize("load_form", ["kutta_joukowski", "pressure"])
 def test_mapping_conserves_force_and_moment(load_form):
     """Nodal forces sum to the panel forces (UVLMOutputs.F_panel_G); nodal moments + R x F equal the
