@@ -13,8 +13,8 @@ empty cache, as a fresh clone does) and runs, each in a fresh process:
 * import times of the packages a run loads (``python -X importtime``);
 * the prange kernels of ``sharpfmu.uvlm.kernels`` threaded and in one thread, same run.
 
-``--baseline`` repeats the frame runs on another source tree (e.g. a worktree of an older
-commit) in the same run, for the ratio. Figures, not assertions; the machine's load moves the wall times, the CPU times less.
+``--baseline`` repeats the frame runs and the first step on another source tree (e.g. a
+worktree of an older commit) in the same run, for the ratio. Figures, not assertions; the machine's load moves the wall times, the CPU times less.
 """
 import argparse
 import os
@@ -110,14 +110,14 @@ def frame(env, tmp, t_end, label):
     return cold[1] - warm[1]
 
 
-def first_step(env):
+def first_step(env, label):
     """The 8 x 32 plate's first step in fresh processes (cache warm after the first)."""
     code = FIRST_STEP.format(bench=str(ROOT / "bench"))
     run([sys.executable, "-c", code], env)  # fills the cache
     rows = [[tuple(map(float, part.split(","))) for part in run([sys.executable, "-c", code], env)[2].split()[1:]]
             for _ in range(3)]
     best = [min(r[i] for r in rows) for i in range(4)]
-    print("8 x 32 plate, fresh process, warm cache (best of 3), wall / CPU s:")
+    print(f"8 x 32 plate, fresh process, warm cache (best of 3), wall / CPU s, {label}:")
     for label, (w, c) in zip(("import sharpfmu.uvlm", "UVLM(params)", "first step", "second step"), best):
         print(f"  {label:22s} {w:7.3f} {c:7.3f}")
 
@@ -167,18 +167,22 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--t-end", type=float, default=None, help="end time of the frame run [s] (default: the case's 10 s)")
     ap.add_argument("--skip-frame", action="store_true", help="no frame runs (they take minutes)")
-    ap.add_argument("--baseline", type=Path, default=None, help="another tree's src/ to run the frame on too")
+    ap.add_argument("--baseline", type=Path, default=None, help="another tree's src/ to measure too")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         env = fresh_copy(ROOT / "src", tmp)
+        if a.baseline is not None:
+            (tmp / "baseline").mkdir()
+            env_base = fresh_copy(a.baseline, tmp / "baseline")
         if not a.skip_frame:
             ours = frame(env, tmp, a.t_end, ROOT / "src")
             if a.baseline is not None:
-                (tmp / "baseline").mkdir()
-                theirs = frame(fresh_copy(a.baseline, tmp / "baseline"), tmp / "baseline", a.t_end, a.baseline)
+                theirs = frame(env_base, tmp / "baseline", a.t_end, a.baseline)
                 print(f"first-run CPU cost, this tree / baseline: {ours / theirs:.2f}")
-        first_step(env)
+        first_step(env, ROOT / "src")
+        if a.baseline is not None:
+            first_step(env_base, a.baseline)
         import_times(env)
         prange_kernels(env)
 

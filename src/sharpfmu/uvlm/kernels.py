@@ -22,8 +22,7 @@ _TINY = 1e-300
 _ON_LINE = 1e-16  # (h / |r0|)^2 below which P is on the segment line
 # point-segment pairs above which induced_velocity runs threaded (1.25-1.9x faster on 2 cores from
 # 3e6 pairs, bench/bench_cold_start.py; a launch stalls when the cores are busy); below, one thread:
-# a run that stays below compiles no parallel kernel and starts no thread pool (the 8 x 32 plate's
-# first step with a warm cache: 1.0 -> 0.4 s)
+# a run that stays below compiles no parallel kernel and starts no thread pool
 PARALLEL_PAIRS = 500_000
 
 
