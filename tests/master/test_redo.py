@@ -74,7 +74,9 @@ def test_a_diverging_loose_step_is_redone_strong_and_the_run_completes(light_win
 
 def test_switched_off_the_loose_run_fails_with_the_beams_reason(light_wing, tmp_path, capsys):
     """redo_strong = false (a case key; --no-redo-strong the same): Gauss-Seidel as before, the
-    beam's Newton iterations diverge in step 6 (measured), the run stops there naming it.
+    beam's Newton iterations fail in step 6 (measured), the run stops there naming it. Whether the
+    iteration is caught growing past 1e8 or stops at its 20 iterations near 2e7 depends on the
+    round-off of a run blowing up (band LU vs SuperLU: both seen), so either reason is the beam's.
     (The command's main in this process: the subprocess is the test above.)"""
     off, fmus = light_wing
     assert main(["simulate", str(off), "--fmus", str(fmus), "--out", str(tmp_path / "off"), "--quiet",
@@ -82,8 +84,8 @@ def test_switched_off_the_loose_run_fails_with_the_beams_reason(light_wing, tmp_
     err = capsys.readouterr().err
     assert err.count("\n") == 1, err
     assert re.match(r"sharpfmu simulate: error: simulate: step 6 of 6: beam: doStep at t = 0\.05 s \(dt = 0\.01 s\) "
-                    r"failed: step at t=0\.05 failed: ConvergenceError: Newmark step at t = \S+ s: Newton iteration "
-                    r"diverged", err), err
+                    r"failed: step at t=0\.05 failed: ConvergenceError: Newmark step at t = \S+ s: (Newton iteration "
+                    r"diverged|no convergence in 20 iterations)", err), err
     assert redone_lines(tmp_path / "off") == []
     assert "diverging steps not redone: redo_strong is off" in (tmp_path / "off" / "run.log").read_text()
 
