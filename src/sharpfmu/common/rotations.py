@@ -184,15 +184,15 @@ def quat_multiply(p, q):
     """Hamilton product ``p * q`` (scalar-first): rotation q followed by p in the fixed frame;
     of two lists of 4 floats, a list."""
     if isinstance(p, list):
-        (p0, p1, p2, p3), (q0, q1, q2, q3) = p, q
-        return [p0 * q0 - p1 * q1 - p2 * q2 - p3 * q3, p0 * q1 + p1 * q0 + p2 * q3 - p3 * q2,
-                p0 * q2 - p1 * q3 + p2 * q0 + p3 * q1, p0 * q3 + p1 * q2 - p2 * q1 + p3 * q0]
-    p0, p1, p2, p3 = (p[..., k] for k in range(4))
-    q0, q1, q2, q3 = (q[..., k] for k in range(4))
-    return np.stack([p0 * q0 - p1 * q1 - p2 * q2 - p3 * q3,
-                     p0 * q1 + p1 * q0 + p2 * q3 - p3 * q2,
-                     p0 * q2 - p1 * q3 + p2 * q0 + p3 * q1,
-                     p0 * q3 + p1 * q2 - p2 * q1 + p3 * q0], axis=-1)
+        return list(_hamilton(p, q))
+    return np.stack(_hamilton([p[..., k] for k in range(4)], [q[..., k] for k in range(4)]), axis=-1)
+
+
+def _hamilton(p, q):
+    """The four components of ``p * q`` from the components (p0, .., p3), (q0, .., q3)."""
+    (p0, p1, p2, p3), (q0, q1, q2, q3) = p, q
+    return (p0 * q0 - p1 * q1 - p2 * q2 - p3 * q3, p0 * q1 + p1 * q0 + p2 * q3 - p3 * q2,
+            p0 * q2 - p1 * q3 + p2 * q0 + p3 * q1, p0 * q3 + p1 * q2 - p2 * q1 + p3 * q0)
 
 
 def quat_rate(quat, omega_a):
