@@ -46,3 +46,17 @@ def test_channels_are_independent_and_bad_values_refused():
         Commands([0], [7], [0], [0], [1])
     with pytest.raises(ValueError, match="amplitude: shape"):
         Commands([0, 0], [0, 0], [0], [0, 0], [1, 1])
+
+
+@pytest.mark.parametrize("kind", ["doublet", "ramp", "step", "none"])
+def test_rates_are_the_time_derivative_of_the_commands(kind):
+    """rates(t) against a central difference of values(t) away from the schedule's corners
+    (doublet: A pi/T sin 2 pi tau, peak pi A/T at tau = 1/4; ramp: A/T; step, none: 0)."""
+    c = Commands([0.1], [KINDS.index(kind)], [A], [T0], [T])
+    h = 1e-6
+    for t in np.linspace(0.0, 4.0, 81) + 0.0123:  # no sample on a corner of the ramp
+        fd = (c.values(t + h) - c.values(t - h)) / (2 * h)
+        np.testing.assert_allclose(c.rates(t), fd, rtol=0, atol=1e-8)
+    if kind == "doublet":
+        assert c.rates(T0 + T / 4)[0] == pytest.approx(np.pi * A / T, rel=1e-14)
+        assert c.rates(T0 + 1.25 * T)[0] == pytest.approx(-np.pi * A / T, rel=1e-14)

@@ -192,6 +192,25 @@ def test_command_is_trim_plus_schedule_plus_input(dynamics):
         np.testing.assert_array_equal(lib.outputs().delta, out.delta)
 
 
+@pytest.mark.parametrize("dynamics", ["rigid", "flexible"])
+def test_control_rate_is_the_schedule_derivative_plus_the_input_change(dynamics):
+    """delta_dot = d/dt of the doublet (A pi/T sin 2 pi tau, minus it on the second period) + (input_k - input_k-1)/dt:
+    a held input that changes moves the surface by that change over the step; a constant one adds no rate."""
+    p = library_params(dynamics)
+    s = p.controls[0].schedule
+    lib = FlightDynamics(p, FlightInputs(delta_input=np.array([0.02])))
+    assert lib.outputs().delta_dot[0] == pytest.approx(0.0, abs=1e-15)  # before the doublet, input held
+    d_in = 0.02
+    for k in range(N):
+        change = 0.004 * (k % 3 == 1)  # held on two steps of three
+        d_in += change
+        t = (k + 1) * DT
+        out = lib.step(k * DT, DT, FlightInputs(F_total_a=F_IN, M_total_a=M_IN, delta_input=np.array([d_in])))
+        tau = (t - s.start) / s.duration
+        slope = s.amplitude * np.pi / s.duration * np.sin(2 * np.pi * tau) * (1 if tau < 1 else -1) * (0 <= tau < 2)
+        assert out.delta_dot[0] == pytest.approx(slope + change / DT, rel=1e-12, abs=1e-12), k
+
+
 def test_thrust_input_acts_as_a_trim_change_on_the_rigid_body():
     """A held thrust_input dT moves the rigid body as the same vehicle with trim thrust + dT does
     (the engines' force and moment about a, Eq. 27, with thrust at mid-step)."""

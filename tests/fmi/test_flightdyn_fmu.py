@@ -24,7 +24,7 @@ from cases import write_case  # noqa: E402
 DT, N = 0.005, 12
 CHECKER = Path(__file__).resolve().parents[3] / "shared" / "tools" / "fmu_conformance.py"
 F_IN, M_IN = np.array([3.0, -1.0, 290.0]), np.array([2.0, -5.0, 1.0])
-OUT = ["delta_elevator", "thrust[1]", "thrust[2]", "rho", "altitude", "v_G[1]", "v_G[2]", "v_G[3]", "omega_G[1]",
+OUT = ["delta_elevator", "delta_dot_elevator", "thrust[1]", "thrust[2]", "rho", "altitude", "v_G[1]", "v_G[2]", "v_G[3]", "omega_G[1]",
        "omega_G[2]", "omega_G[3]", "euler[1]", "euler[2]", "euler[3]", "gamma"]
 FRAME = [f"{v}[{i + 1}]" for v, n in (("v_a", 3), ("omega_a", 3), ("quat", 4), ("p_G", 3)) for i in range(n)]
 
@@ -54,7 +54,7 @@ def direct(path, n, F_a=F_IN, M_a=M_IN, frame=None):
 def flat(out, rigid=True):
     i = out.inertial
     frame = np.r_[out.frame.v_a, out.frame.omega_a, out.frame.quat, out.frame.p_G] if rigid else np.zeros(0)
-    return np.r_[frame, out.delta, out.thrust, out.rho, out.altitude, i.v_G, i.omega_G, i.euler, i.gamma]
+    return np.r_[frame, out.delta, out.delta_dot, out.thrust, out.rho, out.altitude, i.v_G, i.omega_G, i.euler, i.gamma]
 
 
 def loads(u):
@@ -97,6 +97,9 @@ def test_rigid_fmu2slave_and_simulate_fmu_match_the_library(built):
     np.testing.assert_allclose([res[v][-1] for v in FRAME + OUT], expected, rtol=0, atol=1e-13)
     # the doublet is up at t0 + T/2 = 0.02 s and back to trim at t0 + 2T = 0.05 s; right engine stepped
     np.testing.assert_allclose(res["delta_elevator"][[0, 4, 10]], [0.02, 0.02 + np.radians(5), 0.02], atol=1e-12)
+    # its rate: A pi/T at its steepest, t0 + T/4 = 0.015 s, and 0 at the top
+    np.testing.assert_allclose(res["delta_dot_elevator"][[0, 3, 4]], [0.0, np.pi * np.radians(5) / 0.02, 0.0],
+                               atol=1e-12)
     assert res["thrust[2]"][-1] == 15.0 and res["thrust[1]"][-1] == 12.0
 
 

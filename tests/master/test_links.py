@@ -33,14 +33,15 @@ def names(*port_list, **sizes):
 def test_ports_link_in_the_order_the_input_side_declares_and_other_names_do_not():
     beam = FakeUnit("beam", inputs=names(ports.F_a, ports.M_a, n_nodes=2) + ["CL[1]"],
                     outputs=names(ports.R_a, ports.v_a, n_nodes=2) + ["CL[1]"])
-    uvlm = FakeUnit("uvlm", inputs=names(ports.v_a) + ["delta_elevator"] + names(ports.R_a, n_nodes=2) + ["CL[1]"],
-                    outputs=names(ports.M_a, ports.F_a, n_nodes=2) + ["CL[1]"])
-    flightdyn = FakeUnit("flightdyn", outputs=["delta_elevator", "delta_trim[1]"])
+    uvlm = FakeUnit("uvlm", inputs=names(ports.v_a) + ["delta_elevator", "delta_dot_elevator"]
+                    + names(ports.R_a, n_nodes=2) + ["CL[1]"], outputs=names(ports.M_a, ports.F_a, n_nodes=2) + ["CL[1]"])
+    flightdyn = FakeUnit("flightdyn", outputs=["delta_dot_elevator", "delta_elevator", "delta_trim[1]"])
     found = {(src.name, dst.name): n for src, dst, n in port_connections([beam, uvlm, flightdyn])}
     assert found == {("beam", "uvlm"): tuple(names(ports.v_a) + names(ports.R_a, n_nodes=2)),
                      ("uvlm", "beam"): tuple(names(ports.F_a, ports.M_a, n_nodes=2)),
-                     ("flightdyn", "uvlm"): ("delta_elevator",)}
-    assert declared_ports(flightdyn, "output") == {ports.control("elevator"): ["delta_elevator"]}
+                     ("flightdyn", "uvlm"): ("delta_elevator", "delta_dot_elevator")}
+    assert declared_ports(flightdyn, "output") == {ports.control_rate("elevator"): ["delta_dot_elevator"],
+                                                   ports.control("elevator"): ["delta_elevator"]}
 
 
 @pytest.mark.parametrize("declared, message", [

@@ -199,4 +199,4 @@ def test_fmpy_simulate_ssp_runs_the_hale_from_the_declared_starts_as_the_master(
             compared += len(outputs)
     connections = _ssd(hale["ssp"]).iterfind(".//ssd:Connection", NS)
     sources = {(c.get("startElement"), c.get("startConnector")) for c in connections}
-    assert compared == len(sources) == 18 * 54 + 17  # connected outputs: R_a ... Psi_dot, frame, F_a, M_a, commands, rho
+    assert compared == len(sources) == 18 * 54 + 18  # connected outputs: R_a ... Psi_dot, frame, F_a, M_a, commands and rate, rho

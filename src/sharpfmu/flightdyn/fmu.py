@@ -11,8 +11,8 @@ the FMU's parameters; the library is built from the document with the parameters
   origin of a, held over the step); the rigid 6-DOF integrates them with the engines'
   thrust and gravity and outputs v_a, omega_a, quat, p_G (the UVLM FMU's input names).
 
-Both modes output one ``delta_<control>`` per control surface (the UVLM FMU's inputs),
-``thrust[k]`` per engine (the beam FMU's input), density at altitude and inertial outputs.
+Both modes output one ``delta_<control>`` and its rate ``delta_dot_<control>`` per control
+surface (the UVLM FMU's inputs), ``thrust[k]`` per engine (the beam FMU's input), density at altitude and inertial outputs.
 Each command is trim + schedule + input: the inputs ``delta_input[k]`` per control surface and
 ``thrust_input[k]`` per engine (start 0) are where a controller FMU connects.
 """
@@ -44,6 +44,7 @@ class FlightDynamicsSlave(SharpSlave):
         type(self).step_size, type(self).stop_time = p.step_size, p.stop_time  # DefaultExperiment
         self.sizes = {ports.CONTROLS: len(p.controls), ports.ENGINES: len(p.propulsion)}
         self.control_ports = [ports.control(c.name) for c in p.controls]
+        self.rate_ports = [ports.control_rate(c.name) for c in p.controls]
         self.parameter("altitude_0", p.altitude_0, unit="m", description="geometric altitude of the origin of G")
         self.parameter("isa", p.rho is None, type=bool,
                        description="density from the ISA 1976 at altitude_0 + p_G[3] (else the constant rho)")
@@ -61,7 +62,7 @@ class FlightDynamicsSlave(SharpSlave):
                 self.output_port(port)
             else:
                 self.input_port(port, description=f"{port.description} (beam FMU output {port.name})")
-        for port in self.control_ports:
+        for port in self.control_ports + self.rate_ports:
             self.output_port(port, description=f"commanded {port.description} (UVLM FMU input {port.name})")
         if p.propulsion:
             names = ", ".join(f"{k + 1}: {c.name}" for k, c in enumerate(p.propulsion))
@@ -167,7 +168,7 @@ class FlightDynamicsSlave(SharpSlave):
             for port in ports.FRAME_MOTION:
                 getattr(io, port.name)[...] = getattr(out.frame, port.name)
             io.midpoint_iterations[...] = out.midpoint_iterations
-        for port, value in zip(self.control_ports, out.delta):
+        for port, value in zip(self.control_ports + self.rate_ports, [*out.delta, *out.delta_dot]):
             getattr(io, port.name)[...] = value
         if self.params.propulsion:
             io.thrust[...] = out.thrust

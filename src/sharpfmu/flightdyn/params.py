@@ -193,10 +193,12 @@ class FlightInputs:
 @dataclass(frozen=True)
 class FlightOutputs:
     """Outputs at the end of a step: frame motion (RigidState at that time), the commands delta
-    [rad] per control and thrust [N] per engine (trim + schedule + input), altitude [m], rho
-    [kg/m3], Inertial, midpoint_iterations (rigid mode: iterations of the step; 0 otherwise)."""
+    [rad] per control and thrust [N] per engine (trim + schedule + input), the control rates
+    delta_dot [rad/s], altitude [m], rho [kg/m3], Inertial, midpoint_iterations (rigid mode:
+    iterations of the step; 0 otherwise)."""
     frame: RigidState
     delta: np.ndarray
+    delta_dot: np.ndarray
     thrust: np.ndarray
     altitude: float
     rho: float

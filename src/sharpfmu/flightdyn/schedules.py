@@ -9,6 +9,9 @@ T (> 0); with tau = (t - t0)/T the command is ``trim + A s(tau)``:
   doublet  s = (1 - cos 2 pi tau)/2 for 0 <= tau < 1, -(1 - cos 2 pi tau)/2 for 1 <= tau < 2,
            else 0: the (1-cos) doublet of Fig. 11a, up to +A at t0 + T/2 and down to -A at
            t0 + 3T/2; continuous with its first derivative, zero mean over [t0, t0 + 2T].
+
+``rates(t)`` is the time derivative A s'(tau)/T of the command (the step's jump is left out:
+its rate is an impulse at t0; the ramp's is A/T inside 0 <= tau < 1).
 """
 from dataclasses import dataclass
 
@@ -34,7 +37,17 @@ def _doublet(tau):
     return np.where((tau >= 0) & (tau < 1), bump, np.where((tau >= 1) & (tau < 2), -bump, 0.0))
 
 
+def _ramp_slope(tau):
+    return ((tau >= 0) & (tau < 1)).astype(float)
+
+
+def _doublet_slope(tau):
+    slope = np.pi * np.sin(2 * np.pi * tau)
+    return np.where((tau >= 0) & (tau < 1), slope, np.where((tau >= 1) & (tau < 2), -slope, 0.0))
+
+
 SHAPES = (_none, _step, _ramp, _doublet)  # in KINDS order
+SLOPES = (_none, _none, _ramp_slope, _doublet_slope)  # ds/dtau, in KINDS order
 
 
 @dataclass(frozen=True)
@@ -75,6 +88,12 @@ class Commands:
 
     def values(self, t: float) -> np.ndarray:
         """Commands (k,) at time t [s]."""
+        return self.trim + self.amplitude * self._shape(SHAPES, t)
+
+    def rates(self, t: float) -> np.ndarray:
+        """Time derivatives (k,) of the commands at time t [1/s times their unit]."""
+        return self.amplitude * self._shape(SLOPES, t) / self.duration
+
+    def _shape(self, functions, t):
         tau = (t - self.t0) / self.duration
-        shape = np.array([SHAPES[kind](tau[i]) for i, kind in enumerate(self.kind)])
-        return self.trim + self.amplitude * shape.reshape(self.trim.shape)
+        return np.array([functions[kind](tau[i]) for i, kind in enumerate(self.kind)]).reshape(self.trim.shape)

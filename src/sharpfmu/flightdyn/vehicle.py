@@ -11,7 +11,9 @@ inputs in its ``state``; ``step(t, dt, inputs) -> FlightOutputs`` advances it to
 
 The command of every channel (control deflection, engine thrust) is trim + schedule(t) +
 input: the ``delta_input`` / ``thrust_input`` of the step (of ``inputs0`` at the start), held
-over it (a controller's zero-order hold). ``outputs()`` gives everything at the current time:
+over it (a controller's zero-order hold). The control rate delta_dot is the schedule's
+derivative at t plus the input's change over the last step divided by its dt (the rate that
+moves the surface from one step's deflection to the next). ``outputs()`` gives everything at the current time:
 commands, thrust, density at altitude and the inertial quantities. ``save()``/``restore(saved)``
 copy the state whole.
 """
@@ -28,11 +30,13 @@ from sharpfmu.flightdyn.rigid_body import RigidBody, RigidState
 @dataclass
 class FlightState:
     """Everything that evolves: the motion of frame a at its time ``frame.t``, the command
-    inputs held since the last step (``delta_input`` [rad], ``thrust_input`` [N]) and the
-    midpoint iterations of the last rigid step (0 before the first and in the flexible mode)."""
+    inputs held since the last step (``delta_input`` [rad], ``thrust_input`` [N]), the rate of
+    delta_input over the last step [rad/s] (zero before the first) and the midpoint iterations
+    of the last rigid step (0 before the first and in the flexible mode)."""
     frame: RigidState
     delta_input: np.ndarray
     thrust_input: np.ndarray
+    delta_input_rate: np.ndarray
     midpoint_iterations: int = 0
 
 
@@ -54,7 +58,7 @@ class FlightDynamics:
             self.body = RigidBody(p.rigid_body, frame, p.g_G if p.gravity else np.zeros(3))
         else:
             frame, self.body = self._frame(u, t0), None
-        self.state = FlightState(frame, u.delta_input, u.thrust_input)
+        self.state = FlightState(frame, u.delta_input, u.thrust_input, np.zeros_like(u.delta_input))
 
     @staticmethod
     def _frame(u: FlightInputs, t: float) -> RigidState:
@@ -66,13 +70,14 @@ class FlightDynamics:
         if not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be positive and finite, got {dt}")
         u = inputs.validated(self.params)
+        rate = (u.delta_input - self.state.delta_input) / dt
         if self.body is None:
-            self.state = FlightState(self._frame(u, t + dt), u.delta_input, u.thrust_input)
+            self.state = FlightState(self._frame(u, t + dt), u.delta_input, u.thrust_input, rate)
             return self.outputs()
         F_T, M_T = self.propulsion.loads_a(self.propulsion.thrust_at(t + 0.5 * dt) + u.thrust_input)
         self.body.state = replace(self.state.frame, t=t)
         frame = self.body.step(dt, u.F_total_a + F_T, u.M_total_a + M_T)
-        self.state = FlightState(frame, u.delta_input, u.thrust_input, self.body.last_iterations)
+        self.state = FlightState(frame, u.delta_input, u.thrust_input, rate, self.body.last_iterations)
         return self.outputs()
 
     def outputs(self) -> FlightOutputs:
@@ -80,6 +85,7 @@ class FlightDynamics:
         f, s = self.state.frame, self.state
         altitude = self.atmosphere.altitude_0 + float(f.p_G[2])
         return FlightOutputs(frame=f, delta=self.controls.values(f.t) + s.delta_input,
+                             delta_dot=self.controls.rates(f.t) + s.delta_input_rate,
                              thrust=self.propulsion.thrust_at(f.t) + s.thrust_input,
                              altitude=altitude, rho=self.atmosphere.density(altitude),
                              inertial=inertial(f.v_a, f.omega_a, f.quat),

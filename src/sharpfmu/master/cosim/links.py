@@ -1,7 +1,7 @@
 """Links between units, port by port: the outputs of one copied to the inputs of another each step.
 
 The exchanged quantities are the ports of ``sharpfmu.common.ports`` (``ports.EXCHANGED`` and a
-``ports.control(name)`` per control surface). A unit declares a port by declaring all of its
+``ports.control(name)`` and ``ports.control_rate(name)`` per control surface). A unit declares a port by declaring all of its
 variables (``R_a[1,1]`` ... ``R_a[n,3]``); ``port_connections`` links each port that one unit
 outputs and another inputs, and refuses a port declared only in part or with other sizes.
 A unit is anything with ``name`` and ``names(causality)`` (a ``Unit``, an FMU's model description).
@@ -15,7 +15,7 @@ import numpy as np
 
 from sharpfmu.common import ports
 
-_CONTROL = re.compile(r"^delta_[A-Za-z_]\w*$")  # ports.control(name).name
+_CONTROL = re.compile(r"^delta_(?P<rate>dot_)?(?P<name>[A-Za-z_]\w*)$")  # ports.control(_rate)(name).name
 _EXCHANGED = {p.name: p for p in ports.EXCHANGED}
 
 
@@ -54,8 +54,8 @@ def declared_ports(unit, causality) -> dict:
     found = {}
     for n in unit.names(causality):
         base, index = ports.split_name(n)
-        control = not index and _CONTROL.match(base)  # a scalar delta_NAME
-        port = _EXCHANGED.get(base) or (ports.control(base[len("delta_"):]) if control else None)
+        control = not index and _CONTROL.match(base)  # a scalar delta_NAME or delta_dot_NAME
+        port = _EXCHANGED.get(base) or (_control_port(control) if control else None)
         if port is not None:
             found.setdefault(port, []).append((n, index))
     declared = {}
@@ -73,6 +73,11 @@ def declared_ports(unit, causality) -> dict:
                              "every variable of a port or none")
         declared[port] = names
     return declared
+
+
+def _control_port(match):
+    """The control port (deflection or rate) of a ``_CONTROL`` match."""
+    return (ports.control_rate if match["rate"] else ports.control)(match["name"])
 
 
 def _some(label, names):
