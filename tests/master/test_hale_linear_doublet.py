@@ -66,7 +66,7 @@ def test_cosimulation_follows_the_linear_doublet(model, tmp_path):
     """0.5 deg doublet, 3 s, Gauss-Seidel + predictor (bench/hale_doublet.py's setup): the FMUs
     minus their drift from trim (the same run without the doublet) differ from the linear
     response by max |nl - drift - lin| < 10 % of the linear peak-to-peak in v_G,x, v_G,z,
-    omega_G,y (measured 3.3 %, 3.0 %, 7.7 % with the control rate, 7.2 %, 4.3 %, 6.8 % without; 17 s). The difference is first order in the amplitude (0.25 -> 0.5 deg:
+    omega_G,y (measured 2.9 %, 2.3 %, 6.9 % with the control rate in both models, 7.2 %, 4.3 %, 6.8 % without; 17 s). The difference is first order in the amplitude (0.25 -> 0.5 deg:
     ratio 2.0): loose-coupling lag and the frozen lifting geometry (docs/hale-stability.md)."""
     ref, system = model
     lin = linear_doublet(system, ref, 0.5, 3.0)

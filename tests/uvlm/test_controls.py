@@ -66,19 +66,24 @@ def test_flap_effectiveness_converges_to_thin_aerofoil_theory_with_the_hinge_off
 
 
 def harmonic_delta(eps, t):
-    return dict(delta=np.array([eps * np.sin(OMEGA * t)]))
+    """delta = eps sin(omega t) with its rate (k = 0.63)."""
+    return dict(delta=np.array([eps * np.sin(OMEGA * t)]), delta_dot=np.array([eps * OMEGA * np.cos(OMEGA * t)]))
 
 
 @pytest.mark.parametrize("control", [dict(flap_chord_fraction=0.3), dict(all_moving_hinge=0.6)])
 def test_linear_control_input_matches_the_nonlinear_uvlm(control):
-    """The linear UVLM's delta column (complex step through deflected_xi) against the nonlinear UVLM
-    for a harmonic deflection of a wing at alpha = 0 (Gamma_ref = 0: frozen geometry and dead loads
-    exact to first order, as for pitch in test_linear_uvlm): the nodal-load difference is second order
-    in the amplitude (measured: error ratio 4.0000 when it doubles, error 3e-5 (flap), 5e-5 (all-moving)
-    of the response at eps = 1e-4)."""
+    """The linear UVLM's delta and delta_dot columns (complex step through deflected_xi and
+    control_rate_velocity) against the nonlinear UVLM for a harmonic deflection with its rate of a
+    wing at alpha = 0 (Gamma_ref = 0: frozen geometry and dead loads exact to first order, as for pitch
+    in test_linear_uvlm): the nodal-load difference is second order in the amplitude (measured: error
+    ratio 4.0000 when it doubles, error 2.5e-5 (flap), 6.4e-5 (all-moving) of the response at eps = 1e-4).
+    Without the rate in the linear input the difference is first order (ratio 2.000: the surface
+    velocity is missing; measured 41 % (flap), 22 % (all-moving) of the response)."""
     params = plate(8.0, 4, 4, wake_rows=12, **control)
     lin = LinearUVLM(params, UVLMInputs.at_rest(params), 1.0 / (4 * params.V_inf))
     assert_second_order(linear_vs_nonlinear(lin, harmonic_delta, steps=8), 1e-4)
+    (e1, r1), (e2, r2) = linear_vs_nonlinear(lin, harmonic_delta, steps=8, linear_without=("delta_dot",))
+    assert e2 / e1 == pytest.approx(2.0, rel=1e-2) and e1 > 0.1 * r1
 
 
 @pytest.mark.parametrize("control", [dict(flap_chord_fraction=0.27), dict(all_moving_hinge=0.37)])

@@ -44,10 +44,11 @@ def nodal_loads(out):
     return np.concatenate([out.F_a.ravel(), out.M_a.ravel()])
 
 
-def linear_vs_nonlinear(lin, motion, nl_params=None, steps=40):
+def linear_vs_nonlinear(lin, motion, nl_params=None, steps=40, linear_without=()):
     """Max |y_nonlinear - y_ref - y_linear| and max |y_nonlinear - y_ref| over ``steps`` steps from
     the reference, for each eps in EPS. motion(eps, t) -> beam perturbations (input_from_beam
-    keywords, delta among them); nl_params(eps) -> params of the nonlinear model (default: the linear model's)."""
+    keywords, delta and delta_dot among them); nl_params(eps) -> params of the nonlinear model (default: the linear
+    model's); linear_without: keys of the motion left out of the linear model's input."""
     p = lin.params
     y_ref = nodal_loads(lin.reference)
     result = []
@@ -59,10 +60,11 @@ def linear_vs_nonlinear(lin, motion, nl_params=None, steps=40):
         err = resp = 0.0
         for k in range(steps):
             d = motion(eps, (k + 1) * lin.dt)
-            beam = {key: d[key] for key in ("R_a_dot", "Psi", "Psi_dot", "v_a", "omega_a", "delta") if key in d}
+            beam = {key: d[key] for key in ("R_a_dot", "Psi", "Psi_dot", "v_a", "omega_a", "delta", "delta_dot")
+                    if key in d}
             inputs = UVLMInputs.at_rest(p, R_a=p.R0_a + d.get("R_a", 0.0), **beam)
             dy = nodal_loads(nl.step(k * lin.dt, lin.dt, inputs)) - y_ref
-            x, y = lin.step(x, lin.input_from_beam(**d))
+            x, y = lin.step(x, lin.input_from_beam(**{key: v for key, v in d.items() if key not in linear_without}))
             err, resp = max(err, np.abs(dy - y).max()), max(resp, np.abs(dy).max())
         result.append((err, resp))
     return result

@@ -267,11 +267,12 @@ def _segment_maps(M, N):
 
 
 def _kinematic_jacobian(params, inputs):
-    """d[zeta_G; zeta_dot_G]/d[R_a, Psi, R_a_dot, Psi_dot, v_a, omega_a, delta] (Eqs. 33-34) by
-    complex step through lattice.surface_geometry."""
-    n = params.n_nodes
-    sizes = [3 * n] * 4 + [3, 3, params.n_controls]
-    names = NODAL_FIELDS + ("v_a", "omega_a", "delta")
+    """d[zeta_G; zeta_dot_G]/d[R_a, Psi, R_a_dot, Psi_dot, v_a, omega_a, delta, delta_dot] (Eqs. 33-34)
+    by complex step through lattice.surface_geometry (delta_dot: the turning control's own velocity,
+    lattice.control_rate_velocity)."""
+    n, k = params.n_nodes, params.n_controls
+    sizes = [3 * n] * 4 + [3, 3, k, k]
+    names = NODAL_FIELDS + ("v_a", "omega_a", "delta", "delta_dot")
 
     def lattice(v):
         parts = np.split(v, np.cumsum(sizes)[:-1])
@@ -285,7 +286,7 @@ def _kinematic_jacobian(params, inputs):
     rows, cols = _components(np.arange(corner_node.size), corner_node, 3, 3)
     rows_nodal = np.concatenate([rows, rows + n_zeta] * 4)
     cols_nodal = np.concatenate([cols + k * 3 * n for k in range(4) for _ in range(2)])
-    n_global = 6 + params.n_controls
+    n_global = 6 + 2 * k
     rows_global = np.tile(np.arange(2 * n_zeta), n_global)
     cols_global = np.repeat(12 * n + np.arange(n_global), 2 * n_zeta)
     color = np.concatenate([np.tile(np.arange(3), n) + 3 * k for k in range(4)] + [12 + np.arange(n_global)])
@@ -530,15 +531,16 @@ class LinearUVLM:
 
     # -- beam-level inputs ---------------------------------------------------------------
     def input_from_beam(self, R_a=None, Psi=None, R_a_dot=None, Psi_dot=None, v_a=None, omega_a=None,
-                        delta=None, u_g_G=None):
-        """u = T_beam [R_a, Psi, R_a_dot, Psi_dot, v_a, omega_a, delta, u_g_G] from perturbations
-        (None = 0): nodal (n_nodes, 3) in a [m, rad, m/s, rad/s], v_a, omega_a (3,) in a, delta
-        (n_controls,) [rad], u_g_G (n_panels, 3) [m/s, G] at the collocation points."""
+                        delta=None, delta_dot=None, u_g_G=None):
+        """u = T_beam [R_a, Psi, R_a_dot, Psi_dot, v_a, omega_a, delta, delta_dot, u_g_G] from
+        perturbations (None = 0): nodal (n_nodes, 3) in a [m, rad, m/s, rad/s], v_a, omega_a (3,) in
+        a, delta, delta_dot (n_controls,) [rad, rad/s], u_g_G (n_panels, 3) [m/s, G] at the
+        collocation points."""
         n, k = self.params.n_nodes, self.params.n_controls
         shapes = dict(R_a=(n, 3), Psi=(n, 3), R_a_dot=(n, 3), Psi_dot=(n, 3), v_a=(3,), omega_a=(3,),
-                      delta=(k,), u_g_G=(self.n_b, 3))
+                      delta=(k,), delta_dot=(k,), u_g_G=(self.n_b, 3))
         given = dict(R_a=R_a, Psi=Psi, R_a_dot=R_a_dot, Psi_dot=Psi_dot, v_a=v_a, omega_a=omega_a, delta=delta,
-                     u_g_G=u_g_G)
+                     delta_dot=delta_dot, u_g_G=u_g_G)
         parts = [np.zeros(int(np.prod(s))) if given[name] is None else finite_array(name, given[name], s).ravel()
                  for name, s in shapes.items()]
         return self.T_beam @ np.concatenate(parts)

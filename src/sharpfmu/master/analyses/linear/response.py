@@ -38,27 +38,31 @@ def gust_velocity(system, gust, t):
     return np.concatenate([gust_panel_velocity_G(gust, g.X_G, t, u_inf).reshape(-1, 3) for g in aero.geometry])
 
 
-def _schedule(name, commands, size, t):
-    """Increments (len(t), size) of a Commands schedule about its trim, or zeros (None)."""
+def _schedule(name, commands, size, t, rates=False):
+    """Increments (len(t), size) of a Commands schedule about its trim (rates: their time
+    derivatives), or zeros (None)."""
     if commands is None:
         return np.zeros((len(t), size))
     if commands.trim.shape != (size,):
         raise ValueError(f"{name}: {commands.trim.size} channels, the system has {size}")
+    if rates:
+        return np.array([commands.rates(tk) for tk in t])
     return np.array([commands.values(tk) - commands.trim for tk in t])
 
 
 def input_history(system, t, controls=None, gust=None, thrust=None):
     """Inputs u^n (len(t), n_u) at the times ``t`` [s] (the ends of the steps): ``controls`` and
     ``thrust``: sharpfmu.flightdyn.schedules.Commands (increments about their trim, which must be the
-    reference's deflections [rad] / thrust [N]); ``gust``: sharpfmu.uvlm Gust (None: no gust)."""
+    reference's deflections [rad] / thrust [N]; the controls' rates from ``Commands.rates``); ``gust``: sharpfmu.uvlm Gust (None: no gust)."""
     t = finite_array("t", t, (None,))
     aero, k = system.aero, system.aero.params.n_controls
-    n_e = system.n_u - k - 3 * aero.n_b
+    n_e = system.n_u - system.n_u_A
     if controls is not None and not np.allclose(controls.trim, aero.inputs_ref.delta, atol=1e-12):
         raise ValueError(f"controls: trim {controls.trim} rad is not the reference deflection {aero.inputs_ref.delta}")
     u_g = (np.zeros((len(t), 3 * aero.n_b)) if gust is None
            else np.array([gust_velocity(system, gust, tk).ravel() for tk in t]))
-    return np.hstack([_schedule("controls", controls, k, t), u_g, _schedule("thrust", thrust, n_e, t)])
+    return np.hstack([_schedule("controls", controls, k, t), _schedule("controls", controls, k, t, rates=True), u_g,
+                      _schedule("thrust", thrust, n_e, t)])
 
 
 class OutputMap:

@@ -7,7 +7,8 @@ the aerodynamic loads of t^{n+1} act in the Newmark step to t^{n+1}.
 
 State ``x = [x_S, x_A]``: LinearBeam's ``[eta, eta_dot, (v_a, omega_a, theta_a), eta_ddot,
 (v_a_dot, omega_a_dot)]`` then LinearUVLM's ``[Gamma_b, Gamma_w, Gamma_b_dot, (Gamma_b_old)]``.
-Inputs ``u = [delta (controls) [rad], u_g_G (n_panels x 3) [m/s], extra beam inputs (thrust)]``.
+Inputs ``u = [delta (controls) [rad], delta_dot (their rates) [rad/s], u_g_G (n_panels x 3) [m/s],
+extra beam inputs (thrust)]``.
 
 One step, with the wake shed explicitly (Eq. 6) and the bound circulation eliminated:
 
@@ -69,10 +70,10 @@ class AeroelasticSystem:
         self.beam, self.aero, self.dt = beam, aero, beam.dt
         self.n_S, self.n_A = beam.n_states, aero.n_x
         n_y, k, nb = aero.n_y, aero.params.n_controls, aero.n_b
-        self.n_u = k + 3 * nb + beam.n_inputs - n_y
+        self.n_u = self.n_u_A + beam.n_inputs - n_y
         T = aero.T_beam.tocsc()
         L = T[:, :12 * n + 6] @ beam_to_lattice_fields(beam)               # u_A from x_S
-        T_u = T[:, 12 * n + 6:]                                               # u_A from [delta, u_g]
+        T_u = T[:, 12 * n + 6:]                                               # u_A from [delta, delta_dot, u_g]
         if beam.system.free_flight:
             gust = aero.n_u - 3 * nb                                      # u_A = [zeta, zeta_dot, u_g_G]
             Z = sp.vstack([sp.csr_matrix((gust, 3)), sp.csr_matrix(attitude_wind(aero))])
@@ -100,6 +101,11 @@ class AeroelasticSystem:
     def n_states(self):
         return self.n_S + self.n_A
 
+    @property
+    def n_u_A(self):
+        """Inputs that reach the lattice: [delta, delta_dot, u_g_G] (the first of u)."""
+        return 2 * self.aero.params.n_controls + 3 * self.aero.n_b
+
     def _split(self, x):
         nb, nw = self.aero.n_b, self.aero.n_w
         xA = x[self.n_S:]
@@ -108,8 +114,8 @@ class AeroelasticSystem:
 
     def _step(self, x, u):
         x_S, G_b, G_w, G_old = self._split(x)
-        k, nb = self.aero.params.n_controls, self.aero.n_b
-        u_A, u_e = u[:k + 3 * nb], u[k + 3 * nb:]
+        nb = self.aero.n_b
+        u_A, u_e = u[:self.n_u_A], u[self.n_u_A:]
         c1, c0, cm1 = self._rate
         G_w1 = self.aero.B_b @ G_b + self.aero.B_w @ G_w
         past = c0 * G_b + cm1 * G_old
@@ -129,8 +135,7 @@ class AeroelasticSystem:
     def lattice_inputs(self, x, u=None):
         """LinearUVLM inputs u_A = [zeta_G, zeta_dot_G, u_g_G] of a state x (and inputs u)."""
         u = np.zeros(self.n_u) if u is None else u
-        k = self.aero.params.n_controls + 3 * self.aero.n_b
-        return self.L @ x[:self.n_S] + self.T_u @ u[:k]
+        return self.L @ x[:self.n_S] + self.T_u @ u[:self.n_u_A]
 
     def aero_loads(self, x, u=None):
         """Nodal aerodynamic load increments y = [F_a, M_a] (6 n_nodes) at a state x and inputs u."""
