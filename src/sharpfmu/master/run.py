@@ -1,12 +1,14 @@
 """``sharpfmu run``: the studies of a case's ``study.run`` list, in order, results to a folder.
 
-``run_case(case, out)`` runs each study kind through ``STUDIES``, each
-``run(context, ...)`` returning its frozen result; a later study is handed the earlier results
-it starts from explicitly: the static state (of a static or static_aeroelastic study) for modal
+``run_case(case, out)`` runs each study kind (case.study.STUDY_KINDS) by the ``run(context, ...)``
+of its module sharpfmu.master.studies.<kind>, imported when a run asks for it (a beam case loads no
+uvlm, no fmpy), returning its frozen result; a later study is handed the earlier results it starts
+from explicitly: the static state (of a static or static_aeroelastic study) for modal
 ``about = "static"`` and for the dynamics of a clamped case (``FROM_STATIC``).
 """
 import time
 from dataclasses import dataclass, field
+from importlib import import_module
 from pathlib import Path
 
 from sharpfmu.master import interrupt
@@ -14,14 +16,8 @@ from sharpfmu.master.case import Case, load_case
 from sharpfmu.master.case.case import AERO_STUDIES
 from sharpfmu.master.case.options import check_options
 from sharpfmu.master.settings import tip_node
-from sharpfmu.master.studies import (aero_steady, aero_unsteady, dynamic, flutter, modal, simulate, static,
-                                    static_aeroelastic, trim)
 from sharpfmu.master.studies.context import RunContext, RunError, RunOptions
 
-# study kind -> run(context, ...) -> its result (with the files written, ``files``)
-STUDIES = {"static": static.run, "modal": modal.run, "dynamic": dynamic.run, "simulate": simulate.run,
-           "static_aeroelastic": static_aeroelastic.run, "trim": trim.run, "flutter": flutter.run,
-           "aero_steady": aero_steady.run, "aero_unsteady": aero_unsteady.run}
 STATIC = ("static", "static_aeroelastic")  # kinds whose result holds a static state
 FROM_STATIC = ("modal", "dynamic")         # kinds given the latest of those as ``static``
 
@@ -76,7 +72,8 @@ def run_case(case, out, sigma=None, tip=None, t_end=None, quiet=True, plots=True
         earlier = {"static": static_result} if kind in FROM_STATIC else {}
         interrupt.check(f"before {kind}")
         try:
-            result.results[kind] = STUDIES[kind](result.context, **earlier)
+            study = import_module(f"sharpfmu.master.studies.{kind}")
+            result.results[kind] = study.run(result.context, **earlier)
         except interrupt.Interrupted as e:
             raise interrupt.Interrupted(f"in {kind} {e.where}") from None
         if kind in STATIC:

@@ -12,7 +12,12 @@ non-penetration condition uses the average of w over each panel's chord line
 import numpy as np
 
 from sharpfmu.uvlm.params import Turbulence
-from sharpfmu.uvlm.turbulence import turbulence_velocity_G
+
+
+def _turbulence_velocity_G(turbulence, x_G, t, u_inf_G):
+    """uvlm.turbulence.turbulence_velocity_G, imported on first use (scipy.fft, threadpoolctl)."""
+    from sharpfmu.uvlm.turbulence import turbulence_velocity_G
+    return turbulence_velocity_G(turbulence, x_G, t, u_inf_G)
 
 
 def _penetration(gust, x_G, t, u_inf_G):
@@ -46,7 +51,7 @@ def gust_velocity_G(gust, x_G, t, u_inf_G):
     if gust is None:
         return np.zeros_like(x_G)
     if isinstance(gust, Turbulence):
-        return turbulence_velocity_G(gust, x_G, t, u_inf_G)
+        return _turbulence_velocity_G(gust, x_G, t, u_inf_G)
     w = _profile(gust, _penetration(gust, x_G, t, u_inf_G))
     return w[..., None] * np.asarray(gust.direction_G, dtype=float)
 
@@ -69,7 +74,7 @@ def gust_panel_velocity_G(gust, X_G, t, u_inf_G):
         return np.zeros_like(X_G[1:, 1:])
     if isinstance(gust, Turbulence):
         centres = 0.25 * (X_G[:-1, :-1] + X_G[:-1, 1:] + X_G[1:, :-1] + X_G[1:, 1:])
-        return turbulence_velocity_G(gust, centres, t, u_inf_G)
+        return _turbulence_velocity_G(gust, centres, t, u_inf_G)
     d_le = _penetration(gust, 0.5 * (X_G[:-1, :-1] + X_G[:-1, 1:]), t, u_inf_G)
     d_te = _penetration(gust, 0.5 * (X_G[1:, :-1] + X_G[1:, 1:]), t, u_inf_G)
     extent = d_le - d_te

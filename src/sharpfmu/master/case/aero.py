@@ -3,9 +3,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from sharpfmu.uvlm import Gust, UVLMParams
-from sharpfmu.uvlm.params import LOAD_FORMS, SPECTRA, STEADY_WAKES, Turbulence
-from sharpfmu.uvlm.turbulence import MEDIUM_HIGH_ALTITUDE_L, low_altitude
+from sharpfmu.uvlm.params import LOAD_FORMS, SPECTRA, STEADY_WAKES, Gust, Turbulence, UVLMParams
 from sharpfmu.master.case.reader import CaseError
 from sharpfmu.master.case.size import check_size, uvlm_bytes
 
@@ -81,6 +79,7 @@ def _per_component(t, name, default, unit):
 def parse_turbulence(t, lattice_G, dx):
     """``[aero.turbulence]`` -> Turbulence on a grid across the lattice corners ``lattice_G``
     (n, 3) [m] (plus a margin of a tenth of the span), ``dx`` [m] the default step along the path."""
+    from sharpfmu.uvlm.turbulence import MEDIUM_HIGH_ALTITUDE_L, low_altitude  # scipy.fft: only if asked
     spectrum = t.string("spectrum", "von_karman", choices=SPECTRA)
     if t.has("altitude"):
         h = t.real("altitude", positive=True, unit="m")

@@ -10,7 +10,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sharpfmu.uvlm.lattice import panel_normals_and_areas
 from sharpfmu.master.case.reader import CaseError
 
 STARTS = ("impulsive", "steady")  # AeroUnsteadySettings.start
@@ -38,6 +37,7 @@ class AeroReference:
         reference nodes R0_a: its ``ref_area`` else its panel area, its extent along y_a, its
         ``ref_chord`` else S_ref / b_ref (the mean geometric chord); of the surface and its image
         in a half model (``symmetry``)."""
+        from sharpfmu.uvlm.lattice import panel_normals_and_areas  # numba: only for an aero study
         s = surfaces[0]
         X_a = (R0_a[s.node_indices][:, None] + s.xi_a).transpose(1, 0, 2)
         sides = 2 if symmetry else 1

@@ -9,7 +9,7 @@ from sharpfmu.beam.loads import Gravity, assemble_loads, engine_loads
 from sharpfmu.beam.model import BeamModel
 from sharpfmu.beam.params import BeamParams, StaticStart
 from sharpfmu.beam.static import NewtonSettings
-from sharpfmu.uvlm import UVLMDocument
+from sharpfmu.uvlm.params import UVLMDocument
 from sharpfmu.master.case.aero import Aero, parse_aero
 from sharpfmu.master.case.boundary import NO_BOUNDARY, Boundary, parse_boundary
 from sharpfmu.master.case.engines import parse_engine

@@ -16,9 +16,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from sharpfmu.common.rotations import crv_to_rotation
-from sharpfmu.uvlm import Surface
-from sharpfmu.uvlm.lattice import check_geometry, chord_distribution, hinge_stations
-from sharpfmu.uvlm.params import CONTROL_KINDS
+from sharpfmu.uvlm.params import CONTROL_KINDS, Surface
 from sharpfmu.master.case.reader import CaseError
 
 _IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -126,6 +124,7 @@ def section_points(t, R0_path, chord, elastic_axis, twist, s, z):
 def parse_control(t, s, controls):
     """The ``control`` table of a surface -> (stations s, Surface control fields); ``controls``: control
     names so far (appended). A flap's hinge becomes a chordwise lattice line (lattice.hinge_stations)."""
+    from sharpfmu.uvlm import lattice
     if not t.has("control"):
         return s, {}
     c = t.table("control")
@@ -141,7 +140,7 @@ def parse_control(t, s, controls):
         if not 0 < fraction < 1:
             raise c.error("chord_fraction", f"must lie in (0, 1), got {fraction}")
         try:
-            s, fields["hinge_index"] = hinge_stations(s, 1.0 - fraction)
+            s, fields["hinge_index"] = lattice.hinge_stations(s, 1.0 - fraction)
         except ValueError as exc:
             raise c.error("chord_fraction", str(exc)) from None
     else:
@@ -159,10 +158,11 @@ def parse_control(t, s, controls):
 
 def parse_surface(t, structure, controls):
     """One ``[[surfaces]]`` table -> sharpfmu.uvlm Surface; ``controls``: control names so far (appended)."""
+    from sharpfmu.uvlm import lattice  # numba and the kernels: only for a case with surfaces
     name = t.string("name")
     nodes = span_path(t, structure)
     M = t.integer("M", minimum=1)
-    s, control = parse_control(t, chord_distribution(M, t.string("spacing", "uniform", choices=("uniform", "cosine"))),
+    s, control = parse_control(t, lattice.chord_distribution(M, t.string("spacing", "uniform", choices=("uniform", "cosine"))),
                                controls)
     fractions = path_fractions(structure.R0_a[nodes])
     chord = per_node(t, "chord", None, fractions, positive=True)
@@ -174,7 +174,7 @@ def parse_surface(t, structure, controls):
                       ref_chord=t.real("ref_chord", 0.0, nonnegative=True))
     t.done()
     try:
-        check_geometry(surface, SimpleNamespace(X_a=(structure.R0_a[nodes][:, None] + xi).transpose(1, 0, 2)))
+        lattice.check_geometry(surface, SimpleNamespace(X_a=(structure.R0_a[nodes][:, None] + xi).transpose(1, 0, 2)))
     except ValueError as exc:
         raise CaseError(f"{t.path}: reference lattice refused: {exc}") from None
     return surface
