@@ -97,8 +97,8 @@ def _element(Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a, r, Psi_wor
     nn = q.shape[0]
     r[:] = 0
     ref = _row(q, 0, 3)
-    for j in range(nn):
-        Psi_work[j] = equivalent_near(_row(q, j, 3), ref)
+    for j in range(nn):  # by component (see element_blocks)
+        Psi_work[j, 0], Psi_work[j, 1], Psi_work[j, 2] = equivalent_near(_row(q, j, 3), ref)
     z = (0j, 0j, 0j)
     for g in range(Ns.shape[0] if stiffness else 0):
         Pg, Pp, Rp = z, z, z
@@ -169,19 +169,22 @@ def element_blocks(conn, Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a
     res = np.zeros((ne, nl))
     jac = np.zeros((ne, nl, nl) if with_jacobian else (0, nl, nl))
     ga = (g_a[0] + 0j, g_a[1] + 0j, g_a[2] + 0j)
+    # arrays are copied element by element: an array (or tuple) assigned to an array row compiles
+    # numba's shape broadcasting with its error messages, 3.6-3.8 s CPU at the first run (measured)
     for e in range(ne):
         qe = np.zeros((3, nn, 6), dtype=np.complex128)
         for j in range(nn):
-            qe[0, j] = q[conn[e, j]]
-            qe[1, j] = qd[conn[e, j]]
-            qe[2, j] = qdd[conn[e, j]]
+            for k in range(6):
+                qe[0, j, k], qe[1, j, k], qe[2, j, k] = q[conn[e, j], k], qd[conn[e, j], k], qdd[conn[e, j], k]
         rbe = np.zeros((1, 12), dtype=np.complex128)
-        rbe[0] = rb
+        for k in range(12):
+            rbe[0, k] = rb[k]
         r = np.zeros(nl, dtype=np.complex128)
         work = np.zeros((nn, 3), dtype=np.complex128)
         args = (Ns, dNs[e], wJs[e], SB[e], R0p[e], Nm, wJm[e], MB[e])
         _element(*args, qe[0], qe[1], qe[2], rbe, ga, r, work, stiffness)
-        res[e] = r.real
+        for i in range(nl):
+            res[e, i] = r[i].real
         if with_jacobian:
             for col in range(nl):
                 if not active[e, col]:
@@ -198,10 +201,19 @@ def element_blocks(conn, Ns, dNs, wJs, SB, R0p, Nm, wJm, MB, q, qd, qdd, rb, g_a
                     rbe[0, k] += coef[1] * _H * 1j
                     rbe[0, 6 + k] += coef[2] * _H * 1j
                     _element(*args, qe[0], qe[1], qe[2], rbe, ga, r, work, False)
-                    rbe[0] = rb
+                    rbe[0, k], rbe[0, 6 + k] = rb[k], rb[6 + k]
                 for i in range(nl):
                     jac[e, i, col] = r[i].imag / _H
     return res, jac
+
+
+@njit(**_J)
+def _node_state(q, qd, qdd, rb, i, x, rbc):
+    """``x[:, 0] = q[i], qd[i], qdd[i]`` and ``rbc[0] = rb``, element by element (see element_blocks)."""
+    for k in range(6):
+        x[0, 0, k], x[1, 0, k], x[2, 0, k] = q[i, k], qd[i, k], qdd[i, k]
+    for k in range(12):
+        rbc[0, k] = rb[k]
 
 
 @njit(**_J)
@@ -220,11 +232,11 @@ def node_blocks(ML, q, qd, qdd, rb, g_a, F_a, F_B, coef, with_jacobian, active):
         has_mass = ML[i].any()
         if not (has_mass or F_a[i].any() or F_B[i].any()):
             continue
-        x[0, 0], x[1, 0], x[2, 0] = q[i], qd[i], qdd[i]
-        rbc[0] = rb
+        _node_state(q, qd, qdd, rb, i, x, rbc)
         Fa, FB = F_a[i:i + 1].astype(np.complex128), F_B[i:i + 1].astype(np.complex128)
         _node(ML[i], has_mass, x[0], x[1], x[2], rbc, ga, Fa, FB, r)
-        res[i] = r.real
+        for k in range(12):
+            res[i, k] = r[k].real
         if with_jacobian:
             for col in range(12):
                 if not active[i, col] or (col >= 6 and not has_mass):
@@ -236,8 +248,7 @@ def node_blocks(ML, q, qd, qdd, rb, g_a, F_a, F_B, coef, with_jacobian, active):
                     rbc[0, col - 6] += coef[1] * _H * 1j
                     rbc[0, col] += coef[2] * _H * 1j
                 _node(ML[i], has_mass, x[0], x[1], x[2], rbc, ga, Fa, FB, r)
-                x[0, 0], x[1, 0], x[2, 0] = q[i], qd[i], qdd[i]
-                rbc[0] = rb
+                _node_state(q, qd, qdd, rb, i, x, rbc)
                 for k in range(12):
                     jac[i, k, col] = r[k].imag / _H
     return res, jac

@@ -152,7 +152,7 @@ def equivalent_near(psi, ref):
     if phi < 1e-12:
         return psi
     proj = (ref[0].real * psi[0].real + ref[1].real * psi[1].real + ref[2].real * psi[2].real) / phi
-    k = np.round((proj - phi) / (2 * np.pi))
+    k = round((proj - phi) / (2 * np.pi))  # the builtin (half to even, as np.round): np.round compiles 0.5 s
     if k == 0:
         return psi
     return scale(1 + 2 * np.pi * k / np.sqrt(dot(psi, psi)), psi)
