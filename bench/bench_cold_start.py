@@ -9,7 +9,8 @@ empty cache, as a fresh clone does) and runs, each in a fresh process:
   the difference (numba's compilation), with the compilation time of every kernel of the cold
   run (numba's compile events, CPU seconds, callees included in their caller's figure);
 * the first step of the 8 x 32 flat plate (bench_uvlm.py's case) in a fresh process with the
-  cache warm: imports, construction, first step, second step;
+  cache warm: imports, numba's own per-process setup (its target context: registries and runtime,
+  which the first cached kernel of any process pays), construction, first step, second step;
 * import times of the packages a run loads (``python -X importtime``);
 * the prange kernels of ``sharpfmu.uvlm.kernels`` threaded and in one thread, same run.
 
@@ -56,6 +57,9 @@ def mark(): marks.append((time.perf_counter(), time.process_time()))
 sys.path.insert(0, {bench!r})
 from bench_uvlm import CHORD, V, wing_params
 from sharpfmu.uvlm import UVLM, UVLMInputs
+mark()
+from numba.core.registry import cpu_target
+cpu_target.target_context.refresh()  # numba's per-process setup, else paid by the first cached kernel's load
 mark()
 params = wing_params(8, 32, 50)
 inputs = UVLMInputs.at_rest(params)
@@ -116,17 +120,19 @@ def first_step(env, label):
     run([sys.executable, "-c", code], env)  # fills the cache
     rows = [[tuple(map(float, part.split(","))) for part in run([sys.executable, "-c", code], env)[2].split()[1:]]
             for _ in range(3)]
-    best = [min(r[i] for r in rows) for i in range(4)]
+    best = [min(r[i] for r in rows) for i in range(5)]
     print(f"8 x 32 plate, fresh process, warm cache (best of 3), wall / CPU s, {label}:")
-    for label, (w, c) in zip(("import sharpfmu.uvlm", "UVLM(params)", "first step", "second step"), best):
+    for label, (w, c) in zip(("import sharpfmu.uvlm", "numba's setup", "UVLM(params)", "first step", "second step"),
+                             best):
         print(f"  {label:22s} {w:7.3f} {c:7.3f}")
+    print(f"  {'UVLM(params) + first step past numba setup':44s} {best[2][0] + best[3][0]:7.3f} {best[2][1] + best[3][1]:7.3f}")
 
 
 def import_times(env):
     """Cumulative import time [s] of the packages a run loads (python -X importtime)."""
     print("import times (python -X importtime, cumulative, fresh process):")
     for module in ("numpy", "scipy.sparse.linalg", "numba", "sharpfmu.beam.solver", "sharpfmu.uvlm.solver",
-                   "sharpfmu.master.run", "fmpy", "matplotlib.pyplot"):
+                   "sharpfmu.master.case", "sharpfmu.master.run", "fmpy", "matplotlib.pyplot"):
         out = subprocess.run([sys.executable, "-X", "importtime", "-c", f"import {module}"], env=env,
                              capture_output=True, text=True)
         rows = [line.split("|") for line in out.stderr.splitlines() if line.startswith("import time:")]
