@@ -18,8 +18,7 @@ Per step n -> n+1 (``UVLM.step``):
 A_b depends only on the lattice in the a frame; its LU factors are reused while that
 lattice is unchanged (rigid motion of a does not change A_b).
 """
-import copy
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg
@@ -63,6 +62,13 @@ class UVLMState:
     Gamma_b_old: np.ndarray = None
     dt_old: float = 0.0
     impulsive: bool = False
+
+    def copy(self):
+        """An independent copy: the circulations and wakes copied, the lattices (SurfaceGeometry,
+        which nothing writes into once built) shared."""
+        return replace(self, Gamma_b=self.Gamma_b.copy(), Gamma_b_dot=self.Gamma_b_dot.copy(),
+                       wakes=[w.copy() for w in self.wakes], geometry=list(self.geometry),
+                       Gamma_b_old=None if self.Gamma_b_old is None else self.Gamma_b_old.copy())
 
 
 def _circulation_rate(G1, G0, Gm1, h1, h0, second_order):
@@ -111,14 +117,16 @@ class UVLM:
                                wakes=wakes, geometry=geometry, impulsive=True)
 
     def save(self):
-        """Deep copy of everything that evolves: the UVLMState and the cached LU of A_b with the
-        lattice it belongs to (picklable; for ``restore``)."""
-        return copy.deepcopy((self.state, self._lu_key, self._lu))
+        """Everything that evolves (picklable; for ``restore``): a copy of the UVLMState, and the
+        cached LU of A_b with the lattice it belongs to, shared (``_lu_factors`` replaces them, never
+        writes into them)."""
+        return self.state.copy(), self._lu_key, self._lu
 
     def restore(self, saved):
         """Return to the point of ``saved`` (from ``save``; copied, so it can be restored again):
         the following steps are bit-identical to those after the save."""
-        self.state, self._lu_key, self._lu = copy.deepcopy(saved)
+        state, self._lu_key, self._lu = saved
+        self.state = state.copy()
 
     def _validated(self, inputs):
         """UVLMInputs.validated, and in a half model the symmetric motion (symmetry.Mirror.check_inputs)."""

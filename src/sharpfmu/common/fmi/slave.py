@@ -6,7 +6,9 @@ initialization mode (importers such as libcosim read connected outputs there) an
 exit of initialization mode if a parameter or input was set since; else at exit. Variables
 are reached as numpy views in ``self.io``: read inputs/parameters from them, write outputs
 *in place* (``self.io.R_a[...] = lib.R_a``). Everything that evolves in time must live in the object
-returned by `initialize()` (``self.library``): FMU states are deep copies of it plus the buffers.
+returned by `initialize()` (``self.library``): an FMU state is the buffers plus the library's own
+``save()`` (a copy of what evolves, back with ``restore(saved)`` bit for bit; its constant data
+stay shared), or a deep copy of a library without those two methods.
 
 Every FMI call is checked against the instance's state (``states``: FMI 2.0's co-simulation state
 machine) and its arguments; a refused call logs an fmi2Error message naming the call and changes
@@ -369,7 +371,7 @@ class SharpSlave(Fmi2Slave):
     # ---- FMU state ------------------------------------------------------------------------
     @fmi_call("fmi2GetFMUstate")
     def _get_fmu_state(self):
-        return {"model": self.modelName, "library": copy.deepcopy(self.library), "failure": self._failure,
+        return {"model": self.modelName, "library": _save_library(self.library), "failure": self._failure,
                 "fmi": (self._state, self._time), "buffers": {t: tab.buffer.copy() for t, tab in self._tables.items()}}
 
     @fmi_call("fmi2SetFMUstate")
@@ -377,7 +379,7 @@ class SharpSlave(Fmi2Slave):
         problem = _state_problem(self, state)
         if problem:
             return self._error(f"fmi2SetFMUstate: {problem}; state not changed")
-        self.library = copy.deepcopy(state["library"])  # the saved state may be restored again
+        self.library = _restore_library(state["library"], self.library)
         self._failure = state["failure"]
         self._state, self._time = state["fmi"]
         for t, tab in self._tables.items():
@@ -397,6 +399,25 @@ class SharpSlave(Fmi2Slave):
             return pickle.loads(data)
         except Exception as e:
             return {"invalid": f"the serialized state could not be read ({type(e).__name__}: {e})"}
+
+
+def _save_library(library):
+    """(library, library.save()) for a library that saves what evolves itself, else (deep copy, None)."""
+    if callable(getattr(library, "save", None)) and callable(getattr(library, "restore", None)):
+        return library, library.save()
+    return copy.deepcopy(library), None
+
+
+def _restore_library(saved, current):
+    """The library of a ``_save_library`` result at its saved point (the result may be restored
+    again); a library other than this instance's ``current`` (a deserialized state, one from before
+    a rebuild) is copied first, so that no two instances share one."""
+    library, evolving = saved
+    if evolving is None or library is not current:
+        library = copy.deepcopy(library)
+    if evolving is not None:
+        library.restore(evolving)
+    return library
 
 
 def _nulls(slave, type_, vrs) -> list:
