@@ -10,6 +10,7 @@ import pytest
 
 from fmi_helpers import (FMI2_ERROR, FMI2_FATAL, FMI2_OK, Instance, LogCapture, refused,
                          run_python)
+from toy_models import LagSlave, SavingLag
 
 DT = 0.05  # the lag's stepSize
 
@@ -107,6 +108,45 @@ def test_communication_point_must_be_the_current_time_unless_restored(lag):
     assert y(lag) == after_four
     lag.slave.freeFMUstate(state)
     assert 1 - math.exp(-4 * DT / 0.3) == pytest.approx(after_four, rel=1e-14)
+
+
+def test_a_library_that_saves_itself_is_restored_in_place_and_never_shared():
+    """A library with save()/restore() (SavingLag): an FMU state holds what it saves, the instance keeps
+    its library object when restored, a state may be restored twice, and a state deserialized into a
+    second instance gives that instance a copy of its own (no library shared between instances)."""
+    def lag(name):
+        slave = LagSlave(instance_name=name)
+        slave.setup_experiment(0.0)
+        slave.enter_initialization_mode()
+        slave.exit_initialization_mode()
+        slave.library = SavingLag(0.3)
+        return slave
+
+    def step(slave, t, n=1):
+        for k in range(n):
+            assert slave.do_step(t + k * DT, DT)
+        return float(slave.io.y)
+
+    first = lag("first")
+    library = first.library
+    step(first, 0.0, 2)
+    state = first._get_fmu_state()
+    after = [step(first, 2 * DT, 3)]
+    for _ in range(2):
+        first._set_fmu_state(state)
+        assert first.library is library and float(first.io.y) == library.y
+        after.append(step(first, 2 * DT, 3))
+    assert after[0] == after[1] == after[2]  # bit for bit
+    assert after[0] == pytest.approx(1 - math.exp(-5 * DT / 0.3), rel=1e-14)  # exact for a held input
+    second = lag("second")
+    second._set_fmu_state(LagSlave._fmu_state_from_bytes(LagSlave._fmu_state_to_bytes(state)))
+    assert second.library is not library and second.library.tau == 0.3
+    assert step(second, 2 * DT, 3) == after[0]
+    first._set_fmu_state(state)
+    second._set_fmu_state(state)  # the first's own state, in memory: the second copies the library
+    assert second.library is not library
+    step(second, 2 * DT, 3)
+    assert first.library.y == library.y == first._get_fmu_state()["library"][1] == state["library"][1]
 
 
 @pytest.mark.parametrize("h", [0.0, -0.05, math.nan, math.inf])

@@ -96,6 +96,17 @@ class Lag:
         self.y += (u - self.y) * gain
 
 
+class SavingLag(Lag):
+    """The lag saving only what evolves (y; tau and the method are constant data), as the sharpfmu
+    libraries do (SharpSlave's FMU states then hold ``save()``, not a copy of the library)."""
+
+    def save(self):
+        return self.y
+
+    def restore(self, saved):
+        self.y = saved
+
+
 class LagSlave(SharpSlave):
     """FMU of the lag: u in, y out."""
 

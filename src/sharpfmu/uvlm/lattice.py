@@ -136,9 +136,9 @@ def control_rate_velocity(surface, xi, delta_dot, R0_a):
     delta_dot e_hinge, on the rotating points (control_hinge), zero elsewhere; section frame. It adds
     to the surface velocity of Eq. 34, so it enters the non-penetration condition (Eq. 3) and the
     loads (Eqs. 7-9 and the Kutta-Joukowski form) as any lattice velocity does."""
-    control = control_hinge(surface, R0_a)
     velocity = np.zeros(xi.shape, dtype=np.result_type(xi, delta_dot))
-    if control is None or delta_dot == 0.0:
+    control = None if delta_dot == 0.0 else control_hinge(surface, R0_a)
+    if control is None:
         return velocity
     first, hinge, axis = control
     velocity[:, first:] = np.cross(delta_dot * axis[:, None], xi[:, first:] - hinge[:, None])
@@ -203,9 +203,12 @@ def vector_norm(x):
 
 def cross(a, b):
     """a x b over the last axis, broadcasting (np.cross costs more than the product on small stacks)."""
-    return np.stack(np.broadcast_arrays(a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                                        a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                                        a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]), axis=-1)
+    a, b = np.asarray(a), np.asarray(b)
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape), dtype=np.result_type(a, b))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
 
 
 def panel_normals_and_areas(X):
@@ -279,6 +282,8 @@ def check_geometry(surface, geometry, rel_tol=1e-10):
     scale = np.max(np.abs(X - X.mean(axis=(0, 1)))) ** 2
     bad = np.zeros((3, X.shape[0] - 1, X.shape[1] - 1), dtype=np.bool_)
     _defects(X, rel_tol * max(scale, 1e-300), bad)
+    if not bad.any():
+        return
     for what, flagged in zip(("zero area", "a non-convex or self-crossing shape",
                               "a fold (normal reversed against a neighbour)"), bad):
         _refuse(surface, what, flagged)

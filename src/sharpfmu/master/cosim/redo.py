@@ -47,14 +47,15 @@ class Redo:
             raise
         for unit, s in zip(self.units, saved):
             unit.free(s)
-        self.F = self.loads.read()
         self.F_max = max(self.F_max, float(np.linalg.norm(self.F)))
         return report
 
     def _step_or_redo(self, t, dt, saved):
-        """The loose step, or, if it diverged, the strong one from the ``saved`` states."""
-        report, reason = self._loose_step(t, dt)
+        """The loose step, or, if it diverged, the strong one from the ``saved`` states; ``F`` becomes
+        the loads after it."""
+        report, reason, F = self._loose_step(t, dt)
         if reason is None:
+            self.F = F
             return report
         for unit, s in zip(self.units, saved):
             unit.restore(s)
@@ -63,27 +64,32 @@ class Redo:
         except UnitFailed as e:
             e.args = (f"{e} (the step was redone strong after the loose step diverged: {reason})",)
             raise
+        self.F = self.loads.read()
         return StepReport(passes=1 + strong.passes, residual=strong.residual, redone=reason)
 
     def _loose_step(self, t, dt):
-        """The loose scheme's report and why its step diverged (None: it did not)."""
+        """The loose scheme's report, why its step diverged (None: it did not) and the loads after it."""
         try:
             report = self.loose.step(t, dt)
         except StepRejected as e:
             if e.status == FMI2_FATAL:
                 raise
-            return None, f"{e.unit} rejected the step: {e.why}"
-        return report, self._divergence()
+            return None, f"{e.unit} rejected the step: {e.why}", None
+        return report, *self._divergence()
 
     def _divergence(self):
-        """Why the values after a loose step show divergence (rules 2 and 3), None if they do not."""
+        """Why the values after a loose step show divergence (rules 2 and 3; None: they do not) and the
+        loads (every link read once)."""
         for link in self.links:
             values = link.read()
             bad = np.flatnonzero(~np.isfinite(values))
             if bad.size:
-                return f"{link.src.name} -> {link.dst.name}: {link.src_names[bad[0]]} = {values[bad[0]]} is not finite"
-        jump = float(np.linalg.norm(self.loads.read() - self.F))
+                return (f"{link.src.name} -> {link.dst.name}: {link.src_names[bad[0]]} = {values[bad[0]]} is not "
+                        "finite", None)
+            if link is self.loads:
+                F = values
+        jump = float(np.linalg.norm(F - self.F))
         if self.F_max > 0 and jump > self.load_jump * self.F_max:
             return (f"load jump |F(t+dt) - F(t)| = {jump:.4g} > load_jump {self.load_jump:g} x {self.F_max:.4g} "
-                    f"(the largest |F| so far, {self.loads.src.name} -> {self.loads.dst.name})")
-        return None
+                    f"(the largest |F| so far, {self.loads.src.name} -> {self.loads.dst.name})", F)
+        return None, F
