@@ -113,6 +113,34 @@ def test_mapping_conserves_force_and_moment(load_form):
     assert M_nodes == pytest.approx(M_ref, rel=1e-12, abs=1e-12)
 
 
+def test_corner_velocities_are_the_time_derivative_of_the_corners():
+    """Eq. 34 against Eq. 33: for a wing whose nodes translate and rotate (R_a(t), Psi(t)) in a frame a
+    that moves and turns (p_G(t), C^{Ga}(t) = C0 exp(t omega_a~), v_a = C^{aG} p_G_dot), X_dot_G of
+    surface_geometry equals the central difference of X_G (error O(h^2), h = 1e-4 s)."""
+    from sharpfmu.common.rotations import quat_to_rotation
+    from sharpfmu.uvlm.lattice import surface_geometry
+    params = rectangular_wing(4.0, 3, 4, wake_rows=2)
+    n, rng = params.n_nodes, np.random.default_rng(3)
+    R1, R2, P0, P1 = (rng.normal(size=(n, 3)) for _ in range(4))
+    omega_a, p1, p2 = np.array([0.3, -0.2, 0.5]), np.array([20.0, 1.0, -2.0]), np.array([0.5, 0.3, -1.0])
+    C0 = crv_to_rotation(np.array([0.1, 0.2, -0.3]))
+
+    def inputs(t):
+        C_Ga = C0 @ crv_to_rotation(omega_a * t)
+        p_G_dot = p1 + 2 * t * p2
+        return UVLMInputs.at_rest(params, R_a=params.R0_a + 0.1 * np.sin(t) * R1 + 0.05 * t * t * R2,
+                                  R_a_dot=0.1 * np.cos(t) * R1 + 0.1 * t * R2, Psi=0.2 * P0 + 0.3 * np.sin(t) * P1,
+                                  Psi_dot=0.3 * np.cos(t) * P1, quat=rotation_to_quat(C_Ga), omega_a=omega_a,
+                                  p_G=t * p1 + t * t * p2, v_a=C_Ga.T @ p_G_dot).validated(params)
+
+    t, h = 0.4, 1e-4
+    surface = params.surfaces[0]
+    X_G = [surface_geometry(surface, inputs(t + k * h), params.R0_a).X_G for k in (-1, 1)]
+    geometry = surface_geometry(surface, inputs(t), params.R0_a)
+    assert np.allclose(quat_to_rotation(inputs(t).quat), C0 @ crv_to_rotation(omega_a * t), atol=1e-14)
+    np.testing.assert_allclose(geometry.X_dot_G, (X_G[1] - X_G[0]) / (2 * h), rtol=0, atol=1e-7)  # got 1.4e-9
+
+
 def test_rigid_rotation_of_nodes_equals_rotated_free_stream():
     """Rotating every beam node (R_a, Psi) by C is the same flow as rotating the free
     stream by C^T: forces in the body frame rotate with C (Galilean/frame invariance)."""

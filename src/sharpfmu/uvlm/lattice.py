@@ -16,7 +16,8 @@ from functools import cached_property
 import numba as nb
 import numpy as np
 
-from sharpfmu.common.rotations import crv_to_rotation, quat_to_rotation, section_velocities
+from sharpfmu.common import crv_kernels as crv
+from sharpfmu.common.rotations import crv_to_rotation, quat_to_rotation
 from sharpfmu.uvlm.params import Surface
 
 
@@ -221,29 +222,30 @@ def panel_normals_and_areas(X):
 
 
 @nb.njit(cache=True)
-def _corners(xi, xi_dot, R_a, C_aB, V_a, Omega_B, C_Ga, p_G, X_a, X_G, X_dot_G, ring_a, ring_G):
+def _corners(xi, xi_dot, Psi, R_a, R_a_dot, Psi_dot, v_a, omega_a, C_Ga, p_G, X_a, X_G, X_dot_G, ring_a, ring_G):
     """Eqs. 33-34 at every corner of one surface, in place: X_a = R_a + C^{aB} xi,
-    X_dot_a = V_a + C^{aB} (Omega_B x xi + xi_dot), their G components, and the ring corners (the
-    quarter-panel shift of ``ring_corners``). xi (N+1, M+1, 3) and its rate in the section xi_dot
-    (control_rate_velocity), the section quantities of Eq. 14 at the surface's nodes (N+1, ...),
-    outputs (M+1, N+1, 3); real or complex (the linear UVLM's complex step)."""
+    X_dot_a = V_a + C^{aB} (Omega_B x xi + xi_dot) with the section velocities of Eq. 14
+    (V_a = R_a_dot + omega_a x R_a + v_a, Omega_B = T Psi_dot + C^{Ba} omega_a; crv_kernels), their G
+    components, and the ring corners (the quarter-panel shift of ``ring_corners``). xi (N+1, M+1, 3)
+    and its rate in the section xi_dot (control_rate_velocity), the nodal states of the surface's
+    nodes (N+1, 3), outputs (M+1, N+1, 3); real or complex (the linear UVLM's complex step)."""
     M = xi.shape[1] - 1
+    w_a = (omega_a[0], omega_a[1], omega_a[2])
     for j in range(xi.shape[0]):
-        w0, w1, w2 = Omega_B[j, 0], Omega_B[j, 1], Omega_B[j, 2]
+        psi, r = (Psi[j, 0], Psi[j, 1], Psi[j, 2]), (R_a[j, 0], R_a[j, 1], R_a[j, 2])
+        co = crv.coefficients(psi)
+        Omega_B = crv.add(crv.tan(co, psi, (Psi_dot[j, 0], Psi_dot[j, 1], Psi_dot[j, 2])), crv.rot_t(co, psi, w_a))
+        V_a = crv.add(crv.add((R_a_dot[j, 0], R_a_dot[j, 1], R_a_dot[j, 2]), crv.cross(w_a, r)),
+                      (v_a[0], v_a[1], v_a[2]))
         for m in range(M + 1):
-            x0, x1, x2 = xi[j, m, 0], xi[j, m, 1], xi[j, m, 2]
-            y0 = w1 * x2 - w2 * x1 + xi_dot[j, m, 0]
-            y1 = w2 * x0 - w0 * x2 + xi_dot[j, m, 1]
-            y2 = w0 * x1 - w1 * x0 + xi_dot[j, m, 2]
+            x = (xi[j, m, 0], xi[j, m, 1], xi[j, m, 2])
+            X = crv.add(r, crv.rot(co, psi, x))
+            X_dot = crv.add(V_a, crv.rot(co, psi, crv.add(crv.cross(Omega_B, x),
+                                                          (xi_dot[j, m, 0], xi_dot[j, m, 1], xi_dot[j, m, 2]))))
             for i in range(3):
-                X_a[m, j, i] = R_a[j, i] + C_aB[j, i, 0] * x0 + C_aB[j, i, 1] * x1 + C_aB[j, i, 2] * x2
-                X_dot_G[m, j, i] = V_a[j, i] + C_aB[j, i, 0] * y0 + C_aB[j, i, 1] * y1 + C_aB[j, i, 2] * y2
-            for i in range(3):
-                X_G[m, j, i] = (p_G[i] + C_Ga[i, 0] * X_a[m, j, 0] + C_Ga[i, 1] * X_a[m, j, 1]
-                                + C_Ga[i, 2] * X_a[m, j, 2])
-            d0, d1, d2 = X_dot_G[m, j, 0], X_dot_G[m, j, 1], X_dot_G[m, j, 2]
-            for i in range(3):
-                X_dot_G[m, j, i] = C_Ga[i, 0] * d0 + C_Ga[i, 1] * d1 + C_Ga[i, 2] * d2
+                X_a[m, j, i] = X[i]
+                X_G[m, j, i] = p_G[i] + C_Ga[i, 0] * X[0] + C_Ga[i, 1] * X[1] + C_Ga[i, 2] * X[2]
+                X_dot_G[m, j, i] = C_Ga[i, 0] * X_dot[0] + C_Ga[i, 1] * X_dot[1] + C_Ga[i, 2] * X_dot[2]
     for m in range(M + 1):
         lo, hi, a, b = (m, m + 1, 0.75, 0.25) if m < M else (M, M - 1, 1.25, -0.25)
         for j in range(xi.shape[0]):
@@ -252,22 +254,19 @@ def _corners(xi, xi_dot, R_a, C_aB, V_a, Omega_B, C_Ga, p_G, X_a, X_G, X_dot_G, 
                 ring_G[m, j, i] = a * X_G[lo, j, i] + b * X_G[hi, j, i]
 
 
-def surface_geometry(surface, inputs, R0_a, xi=None, sections=None):
+def surface_geometry(surface, inputs, R0_a, xi=None, C_Ga=None):
     """SurfaceGeometry from validated UVLMInputs (Eqs. 33-34 with the velocities of Eq. 14, plus a turning
     control's control_rate_velocity); R0_a reference nodes; xi the surface's section points (default
-    ``deflected_xi`` at the inputs' deflection); sections ``rotations.section_velocities`` of all nodes if
-    known. Complex inputs give a complex lattice (complex step)."""
+    ``deflected_xi`` at the inputs' deflection); C_Ga the rotation of the inputs' quat if known.
+    Complex inputs give a complex lattice (complex step)."""
     nodes = surface.node_indices
     control = surface.control_index
     delta, delta_dot = (inputs.delta[control], inputs.delta_dot[control]) if control >= 0 else (0.0, 0.0)
     if xi is None:
         xi = deflected_xi(surface, delta, R0_a)
-    if sections is None:
-        sections = section_velocities(inputs.Psi, inputs.R_a, inputs.R_a_dot, inputs.Psi_dot, inputs.v_a,
-                                      inputs.omega_a)
-    C_aB, V_a, _, Omega_B = (f[nodes] for f in sections)
-    fields = (xi, control_rate_velocity(surface, xi, delta_dot, R0_a), inputs.R_a[nodes], C_aB, V_a, Omega_B,
-              quat_to_rotation(inputs.quat), inputs.p_G)
+    fields = (xi, control_rate_velocity(surface, xi, delta_dot, R0_a), inputs.Psi[nodes], inputs.R_a[nodes],
+              inputs.R_a_dot[nodes], inputs.Psi_dot[nodes], inputs.v_a, inputs.omega_a,
+              quat_to_rotation(inputs.quat) if C_Ga is None else C_Ga, inputs.p_G)
     dtype = np.result_type(*fields, float)
     out = [np.empty((xi.shape[1], xi.shape[0], 3), dtype) for _ in range(5)]
     _corners(*(np.ascontiguousarray(f, dtype=dtype) for f in fields), *out)

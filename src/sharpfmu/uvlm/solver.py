@@ -24,7 +24,7 @@ import numpy as np
 import scipy.linalg
 from threadpoolctl import ThreadpoolController
 
-from sharpfmu.common.rotations import quat_to_rotation, section_velocities
+from sharpfmu.common.rotations import quat_to_rotation
 from sharpfmu.common.validation import finite_array
 from sharpfmu.uvlm import kernels
 from sharpfmu.uvlm.gust import gust_panel_velocity_G, gust_velocity_G
@@ -136,9 +136,8 @@ class UVLM:
 
     # -- geometry -----------------------------------------------------------------
     def _geometry(self, inputs):
-        sections = section_velocities(inputs.Psi, inputs.R_a, inputs.R_a_dot, inputs.Psi_dot, inputs.v_a,
-                                      inputs.omega_a)
-        geometry = [surface_geometry(s, inputs, self.params.R0_a, self._section_points(k, s, inputs), sections)
+        C_Ga = quat_to_rotation(inputs.quat)
+        geometry = [surface_geometry(s, inputs, self.params.R0_a, self._section_points(k, s, inputs), C_Ga)
                     for k, s in enumerate(self.params.surfaces)]
         for s, g in zip(self.params.surfaces, geometry):
             check_geometry(s, g)
