@@ -82,9 +82,9 @@ def kutta_joukowski_forces(rho, n, area, dl_span, dl_chord, Gamma, Gamma_dot, V_
     Gamma_ij - Gamma_i-1,j (spanwise, +j) and Gamma_i,j-1 - Gamma_ij (chordwise, +i; zero outside
     the surface). dl (segments, from ``bound_segments``) [m]; V_span, V_chord [m/s] the local
     velocities at their midpoints; Gamma, Gamma_dot (M, N); n, area of the panels."""
-    side = np.pad(Gamma, ((0, 0), (1, 1)))
+    zero = np.zeros_like(Gamma[:, :1])
     G_span = Gamma - _upstream(Gamma)
-    G_chord = side[:, :-1] - side[:, 1:]
+    G_chord = np.concatenate([zero, Gamma], axis=1) - np.concatenate([Gamma, zero], axis=1)
     return (rho * G_span[..., None] * cross(V_span, dl_span) + unsteady_forces(rho, n, area, Gamma_dot),
             rho * G_chord[..., None] * cross(V_chord, dl_chord))
 

@@ -404,9 +404,9 @@ class UVLM:
         V_ref = p.u_inf_G - C_Ga @ inputs.v_a
         speed = np.linalg.norm(V_ref)
         e_D = V_ref / speed if speed > 0 else C_Ga[:, 0]
-        e_L = np.cross(e_D, C_Ga[:, 1])
+        e_L = cross(e_D, C_Ga[:, 1])
         e_L /= np.linalg.norm(e_L)
-        e_Y = np.cross(e_L, e_D)
+        e_Y = cross(e_L, e_D)
         loads = (self._kutta_joukowski_loads if p.load_form == "kutta_joukowski" else self._pressure_loads)(
             state, geometry, inputs, velocities)
         for s, g_new, parts in zip(p.surfaces, state.geometry, loads):
@@ -425,7 +425,7 @@ class UVLM:
             qS = 0.5 * inputs.rho * speed ** 2 * S_ref if speed > 0 else np.inf
             coeffs.append((F_s @ e_L / qS, F_s @ e_D / qS, F_s @ e_Y / qS, M_s @ C_Ga[:, 1] / (qS * c_ref)))
         F_total_a, M_total_a = mirror.whole(F_nodes.sum(axis=0),
-                                            M_nodes.sum(axis=0) + np.cross(inputs.R_a, F_nodes).sum(axis=0))
+                                            M_nodes.sum(axis=0) + cross(inputs.R_a, F_nodes).sum(axis=0))
         CL, CDi, CY, CM = (np.array(c) for c in zip(*coeffs))
         return UVLMOutputs(F_a=F_nodes, M_a=M_nodes, F_total_a=F_total_a, M_total_a=M_total_a,
                            F_total_G=C_Ga @ F_total_a, M_total_G=C_Ga @ M_total_a,
