@@ -18,14 +18,13 @@ Per step n -> n+1 (``UVLM.step``):
 A_b depends only on the lattice in the a frame; its LU factors are reused while that
 lattice is unchanged (rigid motion of a does not change A_b).
 """
-import copy
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg
 from threadpoolctl import ThreadpoolController
 
-from sharpfmu.common.rotations import quat_to_rotation, section_velocities
+from sharpfmu.common.rotations import quat_to_rotation
 from sharpfmu.common.validation import finite_array
 from sharpfmu.uvlm import kernels
 from sharpfmu.uvlm.gust import gust_panel_velocity_G, gust_velocity_G
@@ -63,6 +62,13 @@ class UVLMState:
     Gamma_b_old: np.ndarray = None
     dt_old: float = 0.0
     impulsive: bool = False
+
+    def copy(self):
+        """An independent copy: the circulations and wakes copied, the lattices (SurfaceGeometry,
+        which nothing writes into once built) shared."""
+        return replace(self, Gamma_b=self.Gamma_b.copy(), Gamma_b_dot=self.Gamma_b_dot.copy(),
+                       wakes=[w.copy() for w in self.wakes], geometry=list(self.geometry),
+                       Gamma_b_old=None if self.Gamma_b_old is None else self.Gamma_b_old.copy())
 
 
 def _circulation_rate(G1, G0, Gm1, h1, h0, second_order):
@@ -111,14 +117,16 @@ class UVLM:
                                wakes=wakes, geometry=geometry, impulsive=True)
 
     def save(self):
-        """Deep copy of everything that evolves: the UVLMState and the cached LU of A_b with the
-        lattice it belongs to (picklable; for ``restore``)."""
-        return copy.deepcopy((self.state, self._lu_key, self._lu))
+        """Everything that evolves (picklable; for ``restore``): a copy of the UVLMState, and the
+        cached LU of A_b with the lattice it belongs to, shared (``_lu_factors`` replaces them, never
+        writes into them)."""
+        return self.state.copy(), self._lu_key, self._lu
 
     def restore(self, saved):
         """Return to the point of ``saved`` (from ``save``; copied, so it can be restored again):
         the following steps are bit-identical to those after the save."""
-        self.state, self._lu_key, self._lu = copy.deepcopy(saved)
+        state, self._lu_key, self._lu = saved
+        self.state = state.copy()
 
     def _validated(self, inputs):
         """UVLMInputs.validated, and in a half model the symmetric motion (symmetry.Mirror.check_inputs)."""
@@ -128,9 +136,8 @@ class UVLM:
 
     # -- geometry -----------------------------------------------------------------
     def _geometry(self, inputs):
-        sections = section_velocities(inputs.Psi, inputs.R_a, inputs.R_a_dot, inputs.Psi_dot, inputs.v_a,
-                                      inputs.omega_a)
-        geometry = [surface_geometry(s, inputs, self.params.R0_a, self._section_points(k, s, inputs), sections)
+        C_Ga = quat_to_rotation(inputs.quat)
+        geometry = [surface_geometry(s, inputs, self.params.R0_a, self._section_points(k, s, inputs), C_Ga)
                     for k, s in enumerate(self.params.surfaces)]
         for s, g in zip(self.params.surfaces, geometry):
             check_geometry(s, g)
@@ -397,9 +404,9 @@ class UVLM:
         V_ref = p.u_inf_G - C_Ga @ inputs.v_a
         speed = np.linalg.norm(V_ref)
         e_D = V_ref / speed if speed > 0 else C_Ga[:, 0]
-        e_L = np.cross(e_D, C_Ga[:, 1])
+        e_L = cross(e_D, C_Ga[:, 1])
         e_L /= np.linalg.norm(e_L)
-        e_Y = np.cross(e_L, e_D)
+        e_Y = cross(e_L, e_D)
         loads = (self._kutta_joukowski_loads if p.load_form == "kutta_joukowski" else self._pressure_loads)(
             state, geometry, inputs, velocities)
         for s, g_new, parts in zip(p.surfaces, state.geometry, loads):
@@ -418,7 +425,7 @@ class UVLM:
             qS = 0.5 * inputs.rho * speed ** 2 * S_ref if speed > 0 else np.inf
             coeffs.append((F_s @ e_L / qS, F_s @ e_D / qS, F_s @ e_Y / qS, M_s @ C_Ga[:, 1] / (qS * c_ref)))
         F_total_a, M_total_a = mirror.whole(F_nodes.sum(axis=0),
-                                            M_nodes.sum(axis=0) + np.cross(inputs.R_a, F_nodes).sum(axis=0))
+                                            M_nodes.sum(axis=0) + cross(inputs.R_a, F_nodes).sum(axis=0))
         CL, CDi, CY, CM = (np.array(c) for c in zip(*coeffs))
         return UVLMOutputs(F_a=F_nodes, M_a=M_nodes, F_total_a=F_total_a, M_total_a=M_total_a,
                            F_total_G=C_Ga @ F_total_a, M_total_G=C_Ga @ M_total_a,
