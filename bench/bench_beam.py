@@ -2,7 +2,7 @@
 and the beam's share of the coupled HALE step.
 
     python bench/bench_beam.py [--steps 200] [--fmu]
-    python bench/bench_beam.py --hale [--hale-steps 100] [--baseline /path/to/other/tree/src]
+    python bench/bench_beam.py --hale [--hale-steps 100] [--baseline /path/to/other/tree/src] [--recording FILE]
 
 Prints, for 16/32/64 elements over the 32 m span, clamped at mid-span and free flying:
 wall time per Newmark step (after a warm-up step, so numba compilation is excluded),
@@ -16,7 +16,8 @@ sigma = 0.2, trimmed start) is stepped through the inputs it received in the cou
 prescribed-wake run (recorded here first: trim, then the coupled FMUs in fmpy), wall and CPU
 time per step; with --baseline, the same replay also runs on the sharpfmu of another tree
 (e.g. main's src) in alternating subprocesses, and the bench prints the ratio and the largest
-difference of the replayed states between the trees. Figures, not assertions.
+difference of the replayed states between the trees; --recording keeps the recorded inputs in
+a file (replayed from there the next time). Figures, not assertions.
 """
 import argparse
 import json
@@ -241,15 +242,18 @@ def replay_hale(path, out):
     print(json.dumps({"wall": 1e3 * wall / steps, "cpu": 1e3 * cpu / steps, "newton": its / steps, "dofs": 6 * n}))
 
 
-def time_hale(steps, baseline, repeats):
-    """Record the coupled run, replay it here (and on ``baseline``'s sharpfmu) ``repeats`` times
-    alternately; prints the fastest of each."""
+def time_hale(steps, baseline, repeats, recording=None):
+    """Record the coupled run (or take the ``recording`` file, made there if missing), replay it
+    here (and on ``baseline``'s sharpfmu) ``repeats`` times alternately; prints the fastest of each."""
     with tempfile.TemporaryDirectory() as tmp:
-        rec = Path(tmp) / "hale_inputs.npz"
-        t0 = time.perf_counter()
-        record_hale(steps, rec)
+        rec = Path(recording or Path(tmp) / "hale_inputs.npz")
+        t0, where = time.perf_counter(), f"read from {rec}"
+        if not rec.exists():
+            record_hale(steps, rec)
+            where = f"recorded in {time.perf_counter() - t0:.0f} s"
+        steps = len(np.load(rec)["inputs"]) - 1
         print(f"HALE beam unit (cases/hale_doublet.toml, sigma = {HALE_SIGMA}): inputs of {steps} coupled "
-              f"prescribed-wake steps recorded in {time.perf_counter() - t0:.0f} s")
+              f"prescribed-wake steps {where}")
         trees = {"this tree": None} if baseline is None else {"baseline": baseline, "this tree": None}
         runs = {name: [] for name in trees}
         for _ in range(repeats):
@@ -283,12 +287,13 @@ def main():
     ap.add_argument("--hale-steps", type=int, default=100, help="coupled steps to record for --hale")
     ap.add_argument("--baseline", help="src folder of another tree to replay on as well (e.g. main's)")
     ap.add_argument("--repeats", type=int, default=3, help="alternating replays per tree for --hale")
+    ap.add_argument("--recording", help="--hale: inputs file to replay (recorded there first if missing)")
     ap.add_argument("--replay", nargs=2, metavar=("RECORDING", "OUT"), help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.replay:
         return replay_hale(*a.replay)
     if a.hale:
-        return time_hale(a.hale_steps, a.baseline, a.repeats)
+        return time_hale(a.hale_steps, a.baseline, a.repeats, a.recording)
     print(f"numba kernels, first call in a fresh process (cache load or compile): {compile_time():.2f} s")
     print(f"HALE wing (Table 4, sigma = {SIGMA}), dt = {DT} s, {a.steps} steps, loads varying every step")
     print(f"{'elements':>8} {'mode':>7} {'DOFs':>5} {'ms/step':>8} {'Newton/step':>11} "
