@@ -123,6 +123,18 @@ class BeamSlave(SharpSlave):
                                    "or smaller loads") from None
         self.write(out)
 
+    def save_library(self):
+        """The Beam itself (its model data never change after initialization) and a copy of what
+        evolves (``Beam.save``): no deep copy of the model at every fmi2GetFMUstate."""
+        return None if self.library is None else (self.library, self.library.save())
+
+    def restore_library(self, saved):
+        if saved is not None:
+            beam, evolving = saved
+            beam.restore(evolving)
+            saved = beam
+        self.library = saved
+
     def inputs(self):
         """BeamInputs from the input variables (frame inputs: clamped structures only)."""
         io = self.io

@@ -1,5 +1,4 @@
 """State of the beam: nodal DOFs and rates, and the motion of frame a (Eqs. 14, 28-29)."""
-import copy
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -14,6 +13,10 @@ class FrameState:
     v_a_dot: np.ndarray = field(default_factory=lambda: np.zeros(3))
     omega_a_dot: np.ndarray = field(default_factory=lambda: np.zeros(3))
     quat: np.ndarray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0, 0.0]))
+
+    def copy(self):
+        return FrameState(self.v_a.copy(), self.omega_a.copy(), self.v_a_dot.copy(), self.omega_a_dot.copy(),
+                          self.quat.copy())
 
 
 @dataclass
@@ -38,7 +41,8 @@ class BeamState:
         return cls(q=q, qd=np.zeros_like(q), qdd=np.zeros_like(q), frame=frame or FrameState())
 
     def copy(self):
-        return copy.deepcopy(self)
+        """An independent copy (every array copied)."""
+        return BeamState(self.q.copy(), self.qd.copy(), self.qdd.copy(), self.frame.copy(), self.p_G.copy(), self.t)
 
     @property
     def R_a(self):

@@ -5,9 +5,8 @@ t + dt, composed here: the NodalLoads times their histories (if ``params.case_lo
 gravity (if ``params.gravity.enabled``), the input loads F_a, M_a (dead in a) and the
 engines' follower thrust. A clamped structure sits in the frame a that the inputs
 prescribe; a free-flying one starts at rest in the configuration R_a_0, Psi_0, quat_0.
-``save()`` / ``restore()`` copy the evolving state whole.
+``save()`` / ``restore()`` copy the evolving state (the model data never change).
 """
-import copy
 from dataclasses import replace
 
 import numpy as np
@@ -105,11 +104,13 @@ class Beam:
                            newton_residual=float(solver.last_residual))
 
     def save(self):
-        """A deep copy of everything that evolves (state, last Newton figures, loads of the state)."""
+        """A copy of everything that evolves: the state, the last Newton figures and the loads of
+        the state (BeamLoads, never changed in place: kept, not copied)."""
         s = self.solver
-        return copy.deepcopy((s.state, s.last_iterations, s.last_residual, self._loads))
+        return s.state.copy(), s.last_iterations, s.last_residual, self._loads
 
     def restore(self, saved):
         """Return to a ``save()``d point (``saved`` stays valid for another restore)."""
         s = self.solver
-        s.state, s.last_iterations, s.last_residual, self._loads = copy.deepcopy(saved)
+        state, s.last_iterations, s.last_residual, self._loads = saved
+        s.state = state.copy()

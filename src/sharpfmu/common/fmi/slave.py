@@ -6,7 +6,8 @@ initialization mode (importers such as libcosim read connected outputs there) an
 exit of initialization mode if a parameter or input was set since; else at exit. Variables
 are reached as numpy views in ``self.io``: read inputs/parameters from them, write outputs
 *in place* (``self.io.R_a[...] = lib.R_a``). Everything that evolves in time must live in the object
-returned by `initialize()` (``self.library``): FMU states are deep copies of it plus the buffers.
+returned by `initialize()` (``self.library``): FMU states are deep copies of it plus the buffers
+(a subclass may keep less: ``save_library``/``restore_library``).
 
 Every FMI call is checked against the instance's state (``states``: FMI 2.0's co-simulation state
 machine) and its arguments; a refused call logs an fmi2Error message naming the call and changes
@@ -369,7 +370,7 @@ class SharpSlave(Fmi2Slave):
     # ---- FMU state ------------------------------------------------------------------------
     @fmi_call("fmi2GetFMUstate")
     def _get_fmu_state(self):
-        return {"model": self.modelName, "library": copy.deepcopy(self.library), "failure": self._failure,
+        return {"model": self.modelName, "library": self.save_library(), "failure": self._failure,
                 "fmi": (self._state, self._time), "buffers": {t: tab.buffer.copy() for t, tab in self._tables.items()}}
 
     @fmi_call("fmi2SetFMUstate")
@@ -377,11 +378,20 @@ class SharpSlave(Fmi2Slave):
         problem = _state_problem(self, state)
         if problem:
             return self._error(f"fmi2SetFMUstate: {problem}; state not changed")
-        self.library = copy.deepcopy(state["library"])  # the saved state may be restored again
+        self.restore_library(state["library"])
         self._failure = state["failure"]
         self._state, self._time = state["fmi"]
         for t, tab in self._tables.items():
             tab.buffer[:] = state["buffers"][t]
+
+    def save_library(self):
+        """What an FMU state keeps of ``self.library``: a deep copy. A subclass whose library keeps
+        its evolving state apart from constant model data may copy only the former (BeamSlave)."""
+        return copy.deepcopy(self.library)
+
+    def restore_library(self, saved):
+        """``self.library`` back at ``save_library()``'s ``saved``, which stays valid for another restore."""
+        self.library = copy.deepcopy(saved)
 
     # pythonfmu calls these two on the class (no instance to log to): they never raise
     @staticmethod
