@@ -7,7 +7,7 @@ from scipy.integrate import solve_ivp
 
 from sharpfmu.beam import diagnostics as dg
 from sharpfmu.beam.assembly import BeamSystem
-from sharpfmu.beam.dynamic import NewmarkIntegrator, NewmarkSettings
+from sharpfmu.beam.dynamic import NewmarkIntegrator, NewmarkSettings, StepInfo
 from sharpfmu.beam.loads import BeamLoads
 from sharpfmu.beam.model import BeamModel, section_mass_matrix, section_stiffness_matrix, straight_beam
 from sharpfmu.beam.state import BeamState
@@ -218,22 +218,57 @@ def test_prescribed_frame_acceleration_acts_like_gravity(make_beam):
 
 
 def test_modified_newton_follows_full_newton():
-    """Modified Newton (tangent of the step's first iterate reused) converges to the same
-    Newmark solution as full Newton: the free H frame under a tip load pulse (large
-    rotation of frame a) agrees to the Newton tolerance over 40 steps."""
+    """Modified Newton (the previous step's factorised tangent reused while the iterations
+    contract) converges to the same Newmark solution as full Newton: the free H frame under
+    a tip load pulse (large rotation of frame a) agrees to the Newton tolerance over 40
+    steps, with fewer tangents formed than steps."""
     model = h_frame()
     F = np.zeros((model.n_nodes, 6))
     F[0, 2] = 2e3
     tol = NewtonSettings(tol=1e-8)
-    runs = []
+    runs, tangents = [], []
     for reuse in (True, False):
-        integ = NewmarkIntegrator(BeamSystem(model, free_flight=True),
-                                  NewmarkSettings(newton=tol, reuse_tangent=reuse))
-        st = BeamState.reference(model)
+        system = BeamSystem(model, free_flight=True)
+        formed = _count_tangents(system)
+        integ = NewmarkIntegrator(system, NewmarkSettings(newton=tol, reuse_tangent=reuse))
+        st, info = BeamState.reference(model), StepInfo(0, 0.0)
         for k in range(40):
-            st, info = integ.step(st, 0.02, BeamLoads(dead_G=F if k < 10 else 0 * F))
+            st, info = integ.step(st, 0.02, BeamLoads(dead_G=F if k < 10 else 0 * F), tangent=info.tangent)
         runs.append(st)
+        tangents.append(len(formed))
     modified, full = runs
+    assert tangents[0] < tangents[1], tangents
     assert np.linalg.norm(full.frame.omega_a) > 0.01        # the frame really rotates
     assert np.allclose(modified.q, full.q, rtol=0, atol=1e-7 * np.abs(full.q).max())
     assert np.allclose(modified.frame.omega_a, full.frame.omega_a, atol=1e-7 * np.abs(full.frame.omega_a).max())
+
+
+def _count_tangents(system):
+    """Wrap ``system.linearise`` to count the tangents formed (the list it returns grows)."""
+    linearise, formed = system.linearise, []
+    system.linearise = lambda *a: formed.append(1) or linearise(*a)
+    return formed
+
+
+def test_previous_steps_tangent_serves_a_linear_response(make_beam):
+    """A cantilever vibrating at small amplitude after a tip pulse is nearly linear: the
+    iteration matrix of an earlier step of the same dt serves the later ones, so modified
+    Newton forms a tangent in fewer than 1 of 5 steps (full Newton: every step, twice; the
+    relative round-off floor of these stiff sections is near the tolerance 1e-6 and makes a
+    few steps rebuild: 8 of 60 measured) and reaches the same states to the Newton tolerance."""
+    model = make_beam(L=10.0, n_elem=10, nn=2, EA=3.5e8, GA=1.1e8, GJ=7.7e5, EI_y=1.5e5, EI_z=5.8e5, m=13.5)
+    F = np.zeros((model.n_nodes, 6))
+    F[-1, 2] = 1.0
+    runs, tangents = [], []
+    for reuse in (True, False):
+        system = BeamSystem(model)
+        formed = _count_tangents(system)
+        integ = NewmarkIntegrator(system, NewmarkSettings(reuse_tangent=reuse))
+        st, info, its = BeamState.reference(model), StepInfo(0, 0.0), 0
+        for k in range(60):
+            st, info = integ.step(st, 0.004, BeamLoads(dead_a=F if k < 10 else 0 * F), tangent=info.tangent)
+            its += info.iterations
+        runs.append(st.q[-1, 2])
+        tangents.append(len(formed))
+    assert tangents[1] >= 60 > 5 * tangents[0], tangents
+    assert abs(runs[0] - runs[1]) < 1e-5 * abs(runs[1]), runs

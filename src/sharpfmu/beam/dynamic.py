@@ -28,9 +28,10 @@ from sharpfmu.beam.newton import ConvergenceError, NewtonSettings, newton
 class NewmarkSettings:
     """Newmark damping ``alpha`` (>= 0), the Newton settings of each step, how many
     times a step whose Newton iteration fails may be cut in half (``max_halvings``), and
-    ``reuse_tangent``: modified Newton (the iteration matrix of the step's first iterate
-    is kept while the iterations contract; a step it fails is retried with full Newton
-    before it is cut in half)."""
+    ``reuse_tangent``: modified Newton (the factorised iteration matrix of the previous step,
+    if it had the same dt, else of the step's first iterate, is kept while the iterations
+    contract; a step it fails is retried with full Newton before it is cut in half). The
+    results then agree with full Newton's to the Newton tolerance, not to round-off."""
     alpha: float = 0.0
     newton: NewtonSettings = NewtonSettings(tol=1e-6, max_iter=25)
     max_halvings: int = 4
@@ -52,12 +53,22 @@ class NewmarkSettings:
 
 
 @dataclass(frozen=True)
+class Tangent:
+    """The factorised iteration matrix ``lu`` (``solve(b)``) of a Newmark step of size ``dt``:
+    never changed once made, so states may share it."""
+    dt: float
+    lu: object
+
+
+@dataclass(frozen=True)
 class StepInfo:
-    """Newton iterations (summed over sub-steps), final relative residual, and the number
-    of sub-steps the step was done in (1 unless Newton failed on the full step)."""
+    """Newton iterations (summed over sub-steps), final relative residual, the number of
+    sub-steps the step was done in (1 unless Newton failed on the full step) and the Tangent
+    of its last iteration (for the next step's modified Newton)."""
     iterations: int
     residual: float
     substeps: int = 1
+    tangent: Tangent | None = None
 
 
 class NewmarkIntegrator:
@@ -97,29 +108,32 @@ class NewmarkIntegrator:
             out.frame.v_a_dot, out.frame.omega_a_dot = a_rb[:3].copy(), a_rb[3:].copy()
         return out
 
-    def step(self, state, dt, loads, frame=None, _level=0):
+    def step(self, state, dt, loads, frame=None, tangent=None, _level=0):
         """State at ``state.t + dt`` under ``loads`` (held over the step) and StepInfo.
 
         ``frame``: prescribed FrameState of a at t + dt for a clamped structure in a
-        moving frame (ignored in free flight). If Newton fails (modified, then full), the
-        step is redone as two half steps, up to ``settings.max_halvings`` levels; then
-        ConvergenceError.
+        moving frame (ignored in free flight). ``tangent``: the previous step's (its
+        StepInfo's), where modified Newton starts if it has this dt. If Newton fails
+        (modified, then full), the step is redone as two half steps, up to
+        ``settings.max_halvings`` levels; then ConvergenceError.
         """
         if not (dt > 0 and np.isfinite(dt)):
             raise ValueError(f"dt: must be > 0, got {dt}")
         for modified in ((True, False) if self.settings.reuse_tangent else (False,)):
             try:
-                return self._newmark_step(state, dt, loads, frame, modified)
+                return self._newmark_step(state, dt, loads, frame, modified, tangent)
             except ConvergenceError:
                 if _level >= self.settings.max_halvings and not modified:
                     raise
         mid_frame = None if frame is None else _mean_frame(state.frame, frame)
-        half, info1 = self.step(state, 0.5 * dt, loads, mid_frame, _level + 1)
-        out, info2 = self.step(half, 0.5 * dt, loads, frame, _level + 1)
-        return out, StepInfo(info1.iterations + info2.iterations, info2.residual, info1.substeps + info2.substeps)
+        half, info1 = self.step(state, 0.5 * dt, loads, mid_frame, None, _level + 1)
+        out, info2 = self.step(half, 0.5 * dt, loads, frame, info1.tangent, _level + 1)
+        return out, StepInfo(info1.iterations + info2.iterations, info2.residual, info1.substeps + info2.substeps,
+                             info2.tangent)
 
-    def _newmark_step(self, state, dt, loads, frame, modified):
-        """One Newmark step with Newton iterations (see the module docstring)."""
+    def _newmark_step(self, state, dt, loads, frame, modified, tangent):
+        """One Newmark step with Newton iterations (see the module docstring): full or
+        ``modified`` Newton, the latter from ``tangent`` if it has this dt."""
         s, b, g = self.system, self.settings.beta, self.settings.gamma
         q_pred = state.q + dt * state.qd + dt ** 2 * (0.5 - b) * state.qdd
         qd_pred = state.qd + dt * (1 - g) * state.qdd
@@ -147,15 +161,17 @@ class NewmarkIntegrator:
 
         x0 = s.pack(state.qdd, np.r_[state.frame.v_a_dot, state.frame.omega_a_dot])
         scale = self._force_scale(state, loads)
-        x, it, rel = newton(residual, linearise, x0, self.settings.newton, scale,
-                            f"Newmark step at t = {state.t + dt:.6g} s", modified)
+        lu = tangent.lu if modified and tangent is not None and tangent.dt == dt else None
+        x, it, rel, lu = newton(residual, linearise, x0, self.settings.newton, scale,
+                                f"Newmark step at t = {state.t + dt:.6g} s", modified, lu)
         q, qd, qdd, fr = unpack(x)
         if np.any(np.linalg.norm(q[:, 3:], axis=1) > 2 * np.pi - 0.5):
             raise ConvergenceError("Newmark step: a nodal rotation relative to frame a approaches 2 pi "
                                    "(CRV singularity); attach frame a closer to the structure")
         C0, C1 = quat_to_rotation(state.frame.quat), quat_to_rotation(fr.quat)
         p_G = state.p_G + 0.5 * dt * (C0 @ state.frame.v_a + C1 @ fr.v_a)
-        return replace(state, q=q, qd=qd, qdd=qdd, frame=fr, p_G=p_G, t=state.t + dt), StepInfo(it, rel)
+        out = replace(state, q=q, qd=qd, qdd=qdd, frame=fr, p_G=p_G, t=state.t + dt)
+        return out, StepInfo(it, rel, 1, Tangent(dt, lu))
 
     def _force_scale(self, state, loads):
         """Force level for the relative residual: applied loads, inertia, or 1 N."""

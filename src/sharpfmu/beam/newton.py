@@ -29,22 +29,27 @@ class NewtonSettings:
             raise ValueError(f"contraction: must be in (0, 1), got {self.contraction}")
 
 
-def newton(residual, linearise, x0, settings, scale, what, modified=False):
-    """Solve ``residual(x) = 0`` from ``x0``; returns (x, iterations, |r|/scale).
+def newton(residual, linearise, x0, settings, scale, what, modified=False, lu=None):
+    """Solve ``residual(x) = 0`` from ``x0``; returns (x, iterations, |r|/scale, lu), ``lu`` the
+    factorised tangent of the last iteration.
 
     ``linearise(x)``: the residual at x and the LU factors of the tangent there (an object with
     ``solve``; None where the residual is not finite), from one evaluation of the kernels.
     Full Newton, or ``modified``: the factorised tangent of an earlier iterate is reused
     while each iteration shrinks the residual by ``settings.contraction``; otherwise
-    that iteration is redone with the tangent rebuilt at the current iterate. Converged when ``|r| <= tol * scale`` or
-    ``|dx| <= tol * (1 + |x|)`` (the round-off floor of stiff sections). Raises
+    that iteration is redone with the tangent rebuilt at the current iterate; ``lu``: a factorised
+    tangent to start from (modified Newton, e.g. the previous time step's). Converged when
+    ``|r| <= tol * scale`` or, with a fresh tangent, ``|dx| <= tol * (1 + |x|)`` (the round-off
+    floor of stiff sections). Raises
     ConvergenceError on NaN, growth by 1e8 or ``max_iter`` iterations; the callers then
     cut the load increment (statics) or the time step (dynamics).
     """
     x = x0.copy()
-    r, lu = linearise(x)
-    rel = np.linalg.norm(r) / scale
-    fresh, it = True, 0
+    if lu is None:
+        (r, lu), fresh = linearise(x), True
+    else:
+        r, fresh = residual(x), False
+    rel, it = np.linalg.norm(r) / scale, 0
     while it < settings.max_iter:
         if not np.all(np.isfinite(r)):
             raise ConvergenceError(f"{what}: residual is not finite at iteration {it + 1}")
@@ -62,7 +67,7 @@ def newton(residual, linearise, x0, settings, scale, what, modified=False):
         if not np.isfinite(rel) or rel > 1e8:
             raise ConvergenceError(f"{what}: Newton iteration diverged (|r|/|f| = {rel:.3e} at iteration {it})")
         if rel <= settings.tol or (fresh and np.linalg.norm(dx) <= settings.tol * (1 + np.linalg.norm(x))):
-            return x, it, rel
+            return x, it, rel, lu
         if not modified:
             lu = None
         fresh = False

@@ -22,6 +22,7 @@ class BeamSolver:
         self.state = BeamState.reference(model, frame)
         self.last_iterations = 0
         self.last_residual = 0.0
+        self.tangent = None  # the last step's Tangent, where the next step's modified Newton starts
 
     @property
     def model(self):
@@ -30,17 +31,19 @@ class BeamSolver:
     def static(self, loads, load_steps=1, settings=NewtonSettings()):
         """Set the state to the static equilibrium under ``loads`` (clamped structures)."""
         self.state, its = solve_static(self.system, loads, self.state, load_steps, settings)
+        self.tangent = None
         self.last_iterations, self.last_residual = sum(its), 0.0
         return its
 
     def start(self, loads):
         """Make the accelerations of the current state consistent with ``loads``."""
         self.state = self.integrator.initial_accelerations(self.state, loads)
+        self.tangent = None
 
     def step(self, dt, loads, frame=None):
         """One Newmark step to t + dt; ``frame`` prescribes the motion of a (clamped case)."""
-        self.state, info = self.integrator.step(self.state, dt, loads, frame)
-        self.last_iterations, self.last_residual = info.iterations, info.residual
+        self.state, info = self.integrator.step(self.state, dt, loads, frame, self.tangent)
+        self.last_iterations, self.last_residual, self.tangent = info.iterations, info.residual, info.tangent
         return info
 
     def support_loads_a(self, loads):

@@ -36,7 +36,7 @@ def solve_static(system, loads, state, load_steps=1, settings=NewtonSettings(), 
             return system.linearise(system.unpack(out.q, x)[0], zero, zero, frame, step_loads, 1.0, 0.0, 0.0)
 
         try:
-            x, it, _ = newton(residual, linearise, system.pack(out.q), settings, scale,
+            x, it, _, _ = newton(residual, linearise, system.pack(out.q), settings, scale,
                               f"static load factor {target:.4g}")
         except ConvergenceError:
             halvings += 1

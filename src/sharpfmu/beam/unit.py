@@ -104,13 +104,14 @@ class Beam:
                            newton_residual=float(solver.last_residual))
 
     def save(self):
-        """A copy of everything that evolves: the state, the last Newton figures and the loads of
-        the state (BeamLoads, never changed in place: kept, not copied)."""
+        """A copy of everything that evolves: the state, the last Newton figures, the last step's
+        factorised tangent and the loads of the state (the last two never change in place: kept,
+        not copied)."""
         s = self.solver
-        return s.state.copy(), s.last_iterations, s.last_residual, self._loads
+        return s.state.copy(), s.last_iterations, s.last_residual, s.tangent, self._loads
 
     def restore(self, saved):
         """Return to a ``save()``d point (``saved`` stays valid for another restore)."""
         s = self.solver
-        state, s.last_iterations, s.last_residual, self._loads = saved
+        state, s.last_iterations, s.last_residual, s.tangent, self._loads = saved
         s.state = state.copy()
