@@ -28,8 +28,9 @@ _H = 1e-30
 # compiled functions of their own, linked and partly inlined by LLVM: numba's inline="always"
 # (kept for the one-line accessors below) retypes a body at every call site: the Table 1 frame's
 # first run compiled 41 s (CPU) with it, 26 s without (bench/bench_cold_start.py --baseline), for
-# a Jacobian 15-19 % faster (HALE wing, 32 elements). error_model="numpy": no ZeroDivisionError
-# branches.
+# a Jacobian 15-19 % faster (HALE wing, 32 elements); inlining only part of the CRV operators
+# buys at most 6 % (bench/bench_inline.py, docs/running.md). error_model="numpy": no
+# ZeroDivisionError branches.
 _J = dict(cache=True, error_model="numpy")
 
 
