@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from sharpfmu.beam.assembly import BeamSystem
-from sharpfmu.beam.solver import BeamSolver
+from sharpfmu.beam.solver import BeamSolver, NewmarkSettings, NewtonSettings
 from sharpfmu.beam.state import BeamState
 from sharpfmu.master.analyses.aeroelastic import AeroelasticSettings, case_uvlm, solve_static_aeroelastic, with_aero
 from sharpfmu.master.analyses.trim import TrimProblem, trim
@@ -96,10 +96,14 @@ def test_free_flight_dynamics_half_equals_full(hale_pair):
     """The free HALE (sigma = 0.5) under gravity, 3 N of thrust per propeller and 50 N up at each wing
     tip, released from rest: 5 Newmark steps of 0.02 s of the beam alone (the rigid-body rows of
     Eq. 31 with the symmetric DOFs only): displacements and rotations of the half's nodes, v_a,
-    omega_a and quat = the full's."""
+    omega_a and quat = the full's. Newton to 1e-9, so that the full's antisymmetric residue
+    (omega_x, omega_z) is below RTOL: at the default 1e-6 it is what the iterations left,
+    7e-11 (full Newton from each step) or 1.9e-10 (modified Newton from the previous step's
+    tangent) of omega_y, measured."""
     states, names = [], ("root", "right_wing.end", "right_tail.end", "nose", "fin_top")
+    settings = NewmarkSettings(newton=NewtonSettings(tol=1e-9))
     for case in hale_pair:
-        solver = BeamSolver(case.beam_model(0.5), free_flight=True)
+        solver = BeamSolver(case.beam_model(0.5), free_flight=True, settings=settings)
         tips = np.zeros((case.structure.n_nodes, 6))
         tips[[case.node(f"{side}_wing.end") for side in ("left", "right") if f"{side}_wing" in case.structure.beam_nodes], 2] = 50.0
         loads = with_aero(case.beam_loads(thrust=[3.0] * len(case.engines)), tips)
