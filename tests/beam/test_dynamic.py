@@ -271,4 +271,4 @@ def test_previous_steps_tangent_serves_a_linear_response(make_beam):
         runs.append(st.q[-1, 2])
         tangents.append(len(formed))
     assert tangents[1] >= 60 > 5 * tangents[0], tangents
-    assert abs(runs[0] - runs[1]) < 1e-5 * abs(runs[1]), runs
+    assert abs(runs[0] - runs[1]) < 1e-6 * abs(runs[1]), runs  # the tolerance; 2.6e-9 measured
