@@ -18,6 +18,10 @@ class StabilityError(RuntimeError):
 
 
 NEUTRAL = 1e-6  # ||lambda| - 1| of a neutral mode: 10x ARPACK's tolerance in modes()
+# ARPACK's Krylov basis per wanted eigenvalue: on the HALE of cases/hale_flutter.toml (6057 states,
+# k = 20 "LM", 9 of them the rigid-body cluster at lambda = 1) 2 k + 1 took 1922-2991 products,
+# 3 k 1331-1426, 4 k 1250-1314, 6 k 1226-1301
+NCV_PER_MODE = 4
 
 
 @dataclass(frozen=True)
@@ -84,7 +88,7 @@ def modes(system, k=8, vectors=False, tol=1e-7, which="LR", v0=None):
     try:
         with _BLAS.limit(limits=1, user_api="blas"):
             out = eigs(system.operator, k=k, which=which, tol=tol, return_eigenvectors=vectors, v0=v0,
-                       ncv=min(system.n_states, max(2 * k + 1, 30)))
+                       ncv=min(system.n_states, max(NCV_PER_MODE * k, 30)))
     except ArpackNoConvergence as e:
         raise StabilityError(f"ARPACK: {len(e.eigenvalues)} of {k} eigenvalues converged "
                              f"({system.n_states} states)") from None

@@ -106,17 +106,27 @@ class AeroelasticSystem:
         G_old = xA[2 * nb + nw:] if self._second_order else np.zeros(nb)
         return x[:self.n_S], xA[:nb], xA[nb:nb + nw], G_old
 
-    def _step(self, x, u):
+    def _step(self, x, u=None):
+        """x^{n+1} from x^n and the inputs u^{n+1}; u None: zero, its products skipped (the
+        eigensolver's steps, about 10 % of one)."""
         x_S, G_b, G_w, G_old = self._split(x)
-        k, nb = self.aero.params.n_controls, self.aero.n_b
-        u_A, u_e = u[:k + 3 * nb], u[k + 3 * nb:]
         c1, c0, cm1 = self._rate
+        nb = self.aero.n_b
         G_w1 = self.aero.B_b @ G_b + self.aero.B_w @ G_w
         past = c0 * G_b + cm1 * G_old
         wake = self.HK_w @ G_w1
-        r = wake[nb:] + self.C_d @ past + self.Y_u @ u_A
-        x_S1 = sla.lu_solve(self._S_lu, self.beam.F @ x_S + self.G_y @ r + self.G_e @ u_e, check_finite=False)
-        G_b1 = self.H_S @ x_S1 + wake[:nb] + self.H_u @ u_A
+        r = wake[nb:] + self.C_d @ past
+        if u is not None:
+            k = self.aero.params.n_controls + 3 * nb
+            u_A, u_e = u[:k], u[k:]
+            r += self.Y_u @ u_A
+        rhs = self.beam.F @ x_S + self.G_y @ r
+        if u is not None:
+            rhs += self.G_e @ u_e
+        x_S1 = sla.lu_solve(self._S_lu, rhs, check_finite=False)
+        G_b1 = self.H_S @ x_S1 + wake[:nb]
+        if u is not None:
+            G_b1 += self.H_u @ u_A
         parts = [x_S1, G_b1, G_w1, c1 * G_b1 + past] + ([G_b] if self._second_order else [])
         return np.concatenate(parts)
 
@@ -138,10 +148,8 @@ class AeroelasticSystem:
 
     @cached_property
     def operator(self):
-        """A as a LinearOperator (one step with u = 0 per product)."""
-        zero = np.zeros(self.n_u)
-        return LinearOperator((self.n_states, self.n_states), matvec=lambda x: self._step(np.ravel(x), zero),
-                              dtype=float)
+        """A as a LinearOperator (one step without inputs per product)."""
+        return LinearOperator((self.n_states, self.n_states), matvec=lambda x: self._step(np.ravel(x)), dtype=float)
 
     def dense(self):
         """A as a dense matrix (small models only: n_states products)."""
