@@ -108,7 +108,7 @@ class AeroelasticSystem:
 
     def _step(self, x, u=None):
         """x^{n+1} from x^n and the inputs u^{n+1}; u None: zero, its products skipped (the
-        eigensolver's steps, about 10 % of one)."""
+        eigensolver's steps: 14-17 % of one on the Figure 10 HALE, bench/fig10_point.py)."""
         x_S, G_b, G_w, G_old = self._split(x)
         c1, c0, cm1 = self._rate
         nb = self.aero.n_b
