@@ -47,16 +47,16 @@ def timed_model(case, times):
     return at
 
 
-def timing(module, name, times, key):
-    """Wrap ``module.name`` so that its wall time adds to ``times[key]``."""
+def timing(module, name, times, key, clock=time.perf_counter):
+    """Wrap ``module.name`` so that its time (``clock``: wall by default) adds to ``times[key]``."""
     f = getattr(module, name)
 
     def wrapped(*args, **kwargs):
-        t0 = time.perf_counter()
+        t0 = clock()
         try:
             return f(*args, **kwargs)
         finally:
-            times[key] = times.get(key, 0.0) + time.perf_counter() - t0
+            times[key] = times.get(key, 0.0) + clock() - t0
     setattr(module, name, wrapped)
 
 

@@ -4,8 +4,10 @@ study's aircraft_point without ParaView files) and where it goes, per speed: the
 the eigenvalues (modes / ARPACK); cProfile's cumulative table of the whole point.
 
     python bench/fig10_point.py --sigma 0.3 --variant nonlinear [--profile out.prof]
+    PYTHONPATH=../other/src SHARPFMU_ROOT=../other python bench/fig10_point.py   # another tree, its case
 
-The numba compilation / cache load is left out (a warm-up trim at the first speed first).
+The numba compilation / cache load is left out (a warm-up trim at the first speed first). CPU
+is process time (the machine is shared); compare trees in alternating runs.
 """
 import argparse
 import cProfile
@@ -20,22 +22,23 @@ import numpy as np
 import sharpfmu.master.analyses.linear.aircraft as aircraft
 import sharpfmu.master.analyses.linear.flutter as flutter
 import sharpfmu.master.studies.flutter as study
+from bench_flutter import timing
 from sharpfmu.master.case import load_case
 
 CASE = Path(os.environ.get("SHARPFMU_ROOT", Path(__file__).resolve().parents[1])) / "cases" / "hale_flutter.toml"
 
 
-def wrap(module, name, log, key):
-    """``module.name`` timed (process CPU) into the current speed's entry of ``log`` under ``key``."""
-    f = getattr(module, name)
+class Row:
+    """The last row of ``log`` (a list of dicts) as bench_flutter.timing's ``times``."""
 
-    def wrapped(*args, **kwargs):
-        t0 = time.process_time()
-        try:
-            return f(*args, **kwargs)
-        finally:
-            log[-1][key] = log[-1].get(key, 0.0) + time.process_time() - t0
-    setattr(module, name, wrapped)
+    def __init__(self, log):
+        self.log = log
+
+    def get(self, key, default):
+        return self.log[-1].get(key, default)
+
+    def __setitem__(self, key, value):
+        self.log[-1][key] = value
 
 
 def main(argv=None):
@@ -55,9 +58,9 @@ def main(argv=None):
         log.append({"V": float(V)})
         return reference(self, V)
     aircraft.Aircraft.reference = ref
-    wrap(aircraft, "reference", log, "trim")
-    wrap(aircraft, "aircraft_model", log, "linearise")
-    wrap(flutter, "modes", log, "eigen")
+    for module, name, key in ((aircraft, "reference", "trim"), (aircraft, "aircraft_model", "linearise"),
+                              (flutter, "modes", "eigen")):
+        timing(module, name, Row(log), key, time.process_time)
     prof = cProfile.Profile()
     c0, t0 = time.process_time(), time.perf_counter()
     prof.enable()
