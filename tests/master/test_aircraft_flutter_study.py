@@ -160,6 +160,16 @@ def test_velocity_of_frame_a_translates_the_aircraft(tmp_path, undeformed):
     np.testing.assert_allclose(points[1] - X0, np.tile(C @ d, (len(X0), 1)), atol=1e-12)
 
 
+def test_the_eigensolver_step_is_the_step_with_zero_inputs(undeformed):
+    """AeroelasticSystem.operator (the step without inputs, their products skipped) is step(x, 0)
+    bit for bit, and an input changes the step."""
+    _, system, _ = undeformed
+    x = np.random.default_rng(1).standard_normal(system.n_states)
+    free = system.operator.matvec(x)
+    assert np.array_equal(free, system.step(x, np.zeros(system.n_u)))
+    assert not np.array_equal(free, system.step(x, np.ones(system.n_u)))
+
+
 def test_a_mode_shape_needs_a_frequency(tmp_path, undeformed):
     case, system, state = undeformed
     with pytest.raises(ValueError, match="omega: a mode shape over one period needs a frequency > 0"):
