@@ -181,6 +181,8 @@ def test_shipped_cases_have_surfaces():
     ([("V_inf = 20.0", "V_inf = 20.0\nfree_wake = 1")], "", "aero.free_wake: expected true or false"),
     ([("V_inf = 20.0", 'V_inf = 20.0\nload_form = "joukowski"')], "",
      "aero.load_form: must be one of 'kutta_joukowski', 'pressure', got 'joukowski'"),
+    ([("V_inf = 20.0", 'V_inf = 20.0\nwake_summation = "fmm"')], "",
+     "aero.wake_summation: must be one of 'auto', 'direct', 'tree', got 'fmm'"),
     ([("V_inf = 20.0", 'V_inf = 20.0\nsteady_wake = "horseshoe"')], "",
      "aero.steady_wake: must be one of 'finite', 'semi_infinite', got 'horseshoe'"),
     ([("V_inf = 20.0", "V_inf = 20.0\nVinf = 2.0")], "", "aero: unknown key 'Vinf'"),
@@ -197,15 +199,17 @@ def test_bad_input_names_the_key(replace, append, key):
 def test_gust_and_settings_reach_the_uvlm_params():
     case = case_from(append='alpha = 0.1\nbeta = 0.02\nrho = 0.5\nwake_rows = 7\nfree_wake = true\n'
                             'core_radius = 0.01\nepsilon = 0.5\ndt = 0.002\nload_form = "pressure"\n'
-                            'steady_wake = "semi_infinite"\n'
+                            'steady_wake = "semi_infinite"\nwake_summation = "tree"\n'
                             'gust = { kind = "sharp", amplitude = 2.0, x0 = 3.0, direction = [0.0, 0.0, 2.0] }\n')
     p = case.uvlm_params()
     assert (p.alpha, p.beta, p.rho, p.wake_rows, p.free_wake, p.core_radius, p.epsilon, p.load_form) == (
         0.1, 0.02, 0.5, 7, True, 0.01, 0.5, "pressure")
     assert case.uvlm_document(0.01).params.load_form == "pressure"  # what the uvlm FMU carries
     assert case.uvlm_document(0.01).params.steady_wake == "semi_infinite"
+    assert case.uvlm_document(0.01).params.wake_summation == "tree"
     assert case_from().uvlm_params().load_form == "kutta_joukowski"  # the default
     assert case_from().uvlm_params().steady_wake == "finite"
+    assert case_from().uvlm_params().wake_summation == "auto"
     assert (p.gust.kind, p.gust.amplitude, p.gust.x0, p.gust.direction_G) == ("sharp", 2.0, 3.0, (0.0, 0.0, 1.0))
     assert case.aero.step_size(case.surfaces) == 0.002
 

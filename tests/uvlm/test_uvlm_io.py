@@ -89,7 +89,7 @@ def _set(data, path, value):
 
 @pytest.mark.parametrize("path, value, message", [
     ("format", _DELETE, "format: missing"),
-    ("format", "sharpfmu.beam/1", "format: expected 'sharpfmu.uvlm/4', got 'sharpfmu.beam/1'"),
+    ("format", "sharpfmu.beam/1", "format: expected 'sharpfmu.uvlm/5', got 'sharpfmu.beam/1'"),
     ("params.V_inf", _DELETE, "params.V_inf: missing"),
     ("params.sigma", 1.0, "params.sigma: unknown key"),
     ("params.rho", "1.2", "params.rho: expected a number, got '1.2'"),
@@ -98,6 +98,8 @@ def _set(data, path, value):
     ("params.wake_rows", 10.5, "params.wake_rows: expected an integer, got 10.5"),
     ("params.free_wake", 1, "params.free_wake: expected true or false, got 1"),
     ("params.load_form", "vortex", "load_form must be one of 'kutta_joukowski', 'pressure', got 'vortex'"),
+    ("params.wake_summation", "fmm", "wake_summation must be one of 'auto', 'direct', 'tree', got 'fmm'"),
+    ("params.tree_summation_pairs", -1, "tree_summation_pairs must be >= 0, got -1"),
     ("params.gust", [], "params.gust: expected an object, got list"),
     ("params.gust.kind", "ramp", "gust kind must be '1-cos' or 'sharp', got 'ramp'"),
     ("params.gust.direction_G", [0.0, 1.0], r"gust direction_G: expected shape \(3,\), got \(2,\)"),

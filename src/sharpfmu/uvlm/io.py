@@ -11,8 +11,8 @@ from numpy.typing import NDArray
 from sharpfmu.common import document
 from sharpfmu.uvlm.params import Gust, Surface, Turbulence, UVLMDocument, UVLMParams
 
-FORMAT = "sharpfmu.uvlm/4"  # the document's "format": kind and version of this layout (4: surfaces[].control_kind,
-# hinge_fraction; params.steady_wake, params.turbulence)
+FORMAT = "sharpfmu.uvlm/5"  # the document's "format": kind and version of this layout (4: surfaces[].control_kind,
+# hinge_fraction; params.steady_wake, params.turbulence; 5: params.wake_summation, tree_summation_pairs)
 
 # what the bare tuple / ndarray annotations of the dataclasses hold
 TYPES = {(UVLMDocument, "controls"): tuple[str, ...], (UVLMDocument, "delta_trim"): tuple[float, ...],

@@ -6,10 +6,13 @@ A->B). Its induced velocity at ``P`` is (Katz & Plotkin, Eq. 10.115)
     v = Gamma/(4 pi) (r1 x r2)/|r1 x r2|^2 * r0 . (r1/|r1| - r2/|r2|),
     r0 = B - A, r1 = P - A, r2 = P - B,
 
-regularised with the Vatistas n = 2 core of radius ``r_c``: the factor h^2/sqrt(h^4 +
-r_c^4) with h the distance of P from the segment line, so that
-``v ~ (r1 x r2) / sqrt(|r1 x r2|^4 + r_c^4 |r0|^4)``. Points on the segment line (h = 0)
-get zero velocity, also for ``r_c = 0``.
+regularised with the Vatistas n = 2 core of radius ``r_c``: the factor D^2/sqrt(D^4 +
+r_c^4) with D the distance of P from the segment (from its line, h, where P projects inside
+it, so that there ``v ~ (r1 x r2) / sqrt(|r1 x r2|^4 + r_c^4 |r0|^4)``; from the nearer end
+beyond it). Measured from the segment, the core damps only segments within a few r_c of P
+(1 - factor < r_c^4 / (2 D^4)), so a far-field expansion may drop it (uvlm.treecode); a core
+measured from the line would also damp distant segments nearly collinear with P. Points on
+the segment line get zero velocity, also for ``r_c = 0``.
 
 Segment arrays are passed as (3, S) structure-of-arrays so the inner loop vectorises;
 the wrappers below take and return (n, 3) arrays. Units: m, m^2/s, m/s.
@@ -27,10 +30,11 @@ PARALLEL_PAIRS = 500_000
 
 
 @nb.njit(cache=True, fastmath=True, inline="always")
-def _segment_factor(px, py, pz, ax, ay, az, rx, ry, rz, l4, rc4):
+def segment_factor(px, py, pz, ax, ay, az, rx, ry, rz, l4, rc4):
     """(r1 x r2) and the scalar multiplying it for a unit-circulation segment.
 
-    Written with a single division: (r0.r1 |r2| - r0.r2 |r1|) / (|r1||r2| sqrt(...)).
+    Written with a single division: (r0.r1 |r2| - r0.r2 |r1|) / (|r1||r2| sqrt(...)); beyond the
+    segment's ends the core's D^2 is the nearer end's |r|^2 (module docstring).
     """
     r1x = px - ax
     r1y = py - ay
@@ -44,8 +48,15 @@ def _segment_factor(px, py, pz, ax, ay, az, rx, ry, rz, l4, rc4):
     c2 = cx * cx + cy * cy + cz * cz
     n1 = np.sqrt(r1x * r1x + r1y * r1y + r1z * r1z)
     n2 = np.sqrt(r2x * r2x + r2y * r2y + r2z * r2z)
-    num = (rx * r1x + ry * r1y + rz * r1z) * n2 - (rx * r2x + ry * r2y + rz * r2z) * n1
-    f = num / (n1 * n2 * np.sqrt(c2 * c2 + rc4 * l4) + _TINY)
+    d1 = rx * r1x + ry * r1y + rz * r1z
+    d2 = rx * r2x + ry * r2y + rz * r2z
+    num = d1 * n2 - d2 * n1
+    if d1 > 0.0 and d2 < 0.0:  # P projects inside the segment: D = h, D^2 = c2 / |r0|^2
+        den = np.sqrt(c2 * c2 + rc4 * l4)
+    else:
+        D2 = min(n1 * n1, n2 * n2)
+        den = c2 * np.sqrt(1.0 + rc4 / (D2 * D2 + _TINY))
+    f = num / (n1 * n2 * den + _TINY)
     # |r1 x r2|^2 = h^2 |r0|^2 and l4 = |r0|^4
     return cx, cy, cz, (f if c2 > _ON_LINE * l4 else 0.0)
 
@@ -57,7 +68,7 @@ def _velocity_at(px, py, pz, A, R, l4, Gamma, rc4):
     uy = 0.0
     uz = 0.0
     for s in range(Gamma.shape[0]):
-        cx, cy, cz, f = _segment_factor(px, py, pz, A[0, s], A[1, s], A[2, s],
+        cx, cy, cz, f = segment_factor(px, py, pz, A[0, s], A[1, s], A[2, s],
                                         R[0, s], R[1, s], R[2, s], l4[s], rc4)
         f *= Gamma[s]
         ux += f * cx
@@ -98,7 +109,7 @@ def _normal_influence(P, n, A, R, l4, plus, minus, rc4, out):
         py = P[t, 1]
         pz = P[t, 2]
         for s in range(S):
-            cx, cy, cz, f = _segment_factor(px, py, pz, A[0, s], A[1, s], A[2, s],
+            cx, cy, cz, f = segment_factor(px, py, pz, A[0, s], A[1, s], A[2, s],
                                             R[0, s], R[1, s], R[2, s], l4[s], rc4)
             f *= _INV_FOUR_PI
             a = plus[s]

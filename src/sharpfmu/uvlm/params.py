@@ -11,6 +11,8 @@ from sharpfmu.common.validation import finite_array, finite_number
 from sharpfmu.uvlm.symmetry import check_params as check_symmetry
 
 LOAD_FORMS = ("kutta_joukowski", "pressure")  # UVLMParams.load_form
+WAKE_SUMMATIONS = ("auto", "direct", "tree")  # UVLMParams.wake_summation (uvlm.treecode)
+TREE_SUMMATION_PAIRS = 30_000_000  # measured crossover (bench/bench_wake_summation.py)
 CONTROL_KINDS = ("flap", "all_moving")  # Surface.control_kind
 STEADY_WAKES = ("finite", "semi_infinite")  # UVLMParams.steady_wake
 SPECTRA = ("von_karman", "dryden")  # Turbulence.spectrum
@@ -147,6 +149,10 @@ class UVLMParams:
     load_form   : 'kutta_joukowski' (Kutta-Joukowski force on every bound segment plus the
                   dGamma/dt term, Simpson, Palacios & Murua 2013) or 'pressure' (panel pressure
                   jump, Eqs. 7-9); loads.py
+    wake_summation : the free wake's corner velocities (Eq. 5) by 'direct' Biot-Savart summation,
+                  'tree' (uvlm.treecode) or 'auto': the tree when (corners) x (segments) >=
+                  tree_summation_pairs
+    tree_summation_pairs : target-segment pairs from which 'auto' uses the tree (the measured crossover)
     gust        : Gust or None
     turbulence  : Turbulence or None (continuous turbulence, added to the gust)
     ref_point_a : (3,) m  moment reference of CM (the total moments are about the a origin)
@@ -167,6 +173,8 @@ class UVLMParams:
     epsilon: float = 1.0
     second_order_Gamma_dot: bool = True
     load_form: str = "kutta_joukowski"
+    wake_summation: str = "auto"
+    tree_summation_pairs: int = TREE_SUMMATION_PAIRS
     gust: Gust = None
     turbulence: Turbulence = None
     ref_point_a: np.ndarray = field(default_factory=lambda: np.zeros(3))
@@ -209,6 +217,11 @@ class UVLMParams:
                              f"got {self.steady_wake!r}")
         if self.load_form not in LOAD_FORMS:
             raise ValueError(f"load_form must be one of {', '.join(map(repr, LOAD_FORMS))}, got {self.load_form!r}")
+        if self.wake_summation not in WAKE_SUMMATIONS:
+            raise ValueError(f"wake_summation must be one of {', '.join(map(repr, WAKE_SUMMATIONS))}, "
+                             f"got {self.wake_summation!r}")
+        if not int(self.tree_summation_pairs) >= 0:
+            raise ValueError(f"tree_summation_pairs must be >= 0, got {self.tree_summation_pairs}")
         if not self.surfaces:
             raise ValueError("at least one surface is needed")
         for s in self.surfaces:

@@ -27,7 +27,7 @@ from threadpoolctl import ThreadpoolController
 
 from sharpfmu.common.rotations import quat_to_rotation, section_velocities
 from sharpfmu.common.validation import finite_array
-from sharpfmu.uvlm import kernels
+from sharpfmu.uvlm import kernels, treecode
 from sharpfmu.uvlm.gust import gust_panel_velocity_G, gust_velocity_G
 from sharpfmu.uvlm.lattice import (check_geometry, collocation_points, cross, deflected_xi, interpolate_geometry,
                                    surface_geometry)
@@ -202,14 +202,15 @@ class UVLM:
         return self._wake_corner_velocity_free(state, u_G)
 
     def _wake_corner_velocity_free(self, state, u_G):
-        """u_G + u_gust + velocity induced by all bound and wake rings at the wake corners."""
-        u_inf = self.params.u_inf_G
+        """u_G + u_gust + velocity induced by all bound and wake rings at the wake corners, summed
+        directly or by the treecode (params.wake_summation, uvlm.treecode)."""
+        p = self.params
         corners = [w.active_corners for w in state.wakes]
         P = np.concatenate([c.reshape(-1, 3) for c in corners])
         A, B, G = kernels.concat_segments([self._bound_segments(state.geometry, state.Gamma_b),
                                            self._wake_segments(state.wakes)])
-        u = (kernels.induced_velocity(P, A, B, G, self.params.core_radius) + u_G
-             + gust_velocity_G(self.params.gusts, P, state.t, u_inf))
+        u = (treecode.induced_velocity(P, A, B, G, p.core_radius, p.wake_summation, p.tree_summation_pairs)
+             + u_G + gust_velocity_G(p.gusts, P, state.t, p.u_inf_G))
         sizes = np.cumsum([c.shape[0] * c.shape[1] for c in corners])[:-1]
         return [v.reshape(c.shape) for v, c in zip(np.split(u, sizes), corners)]
 

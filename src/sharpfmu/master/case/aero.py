@@ -4,7 +4,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from sharpfmu.uvlm import Gust, UVLMParams
-from sharpfmu.uvlm.params import LOAD_FORMS, SPECTRA, STEADY_WAKES, Turbulence
+from sharpfmu.uvlm.params import LOAD_FORMS, WAKE_SUMMATIONS, SPECTRA, STEADY_WAKES, Turbulence
 from sharpfmu.uvlm.turbulence import MEDIUM_HIGH_ALTITUDE_L, low_altitude
 from sharpfmu.master.case.reader import CaseError
 from sharpfmu.master.case.size import check_size, uvlm_bytes
@@ -21,7 +21,8 @@ class Aero:
     (the UVLM FMU starts from the steady solution) and ``dt`` [s], the aero step: the
     steady-wake panel step, and the communication step of a case without a [study] dt
     (sharpfmu.master.build.communication_step; None: chordwise panel length / V_inf), and the
-    UVLM's ``load_form`` (sharpfmu.uvlm.loads: 'kutta_joukowski' or 'pressure'), ``symmetry``: a half
+    UVLM's ``load_form`` (sharpfmu.uvlm.loads: 'kutta_joukowski' or 'pressure'), ``wake_summation``
+    of the free wake ('auto', 'direct', 'tree': sharpfmu.uvlm.treecode), ``symmetry``: a half
     model mirrored in the plane y_a = 0 (sharpfmu.uvlm.symmetry; checked by master.case.symmetry)."""
     V_inf: float
     rho: float = 1.225
@@ -37,6 +38,7 @@ class Aero:
     turbulence: Turbulence | None = None
     dt: float | None = None
     load_form: str = "kutta_joukowski"
+    wake_summation: str = "auto"
     symmetry: bool = False
 
     def uvlm_params(self, surfaces, R0_a):
@@ -45,7 +47,8 @@ class Aero:
                           beta=self.beta, wake_rows=self.wake_rows, steady_wake=self.steady_wake,
                           free_wake=self.free_wake,
                           core_radius=self.core_radius, epsilon=self.epsilon, gust=self.gust,
-                          turbulence=self.turbulence, load_form=self.load_form, symmetry=self.symmetry)
+                          turbulence=self.turbulence, load_form=self.load_form,
+                          wake_summation=self.wake_summation, symmetry=self.symmetry)
 
     def step_size(self, surfaces):
         """``dt``, or the smallest mean chordwise panel length over V_inf (wake panel = bound panel)."""
@@ -148,6 +151,7 @@ def parse_aero(root, surfaces, R0_a=None):
                 gust=parse_gust(t.table("gust")) if t.has("gust") else None,
                 dt=t.real("dt", positive=True, unit="s") if t.has("dt") else None,
                 load_form=t.string("load_form", "kutta_joukowski", choices=LOAD_FORMS),
+                wake_summation=t.string("wake_summation", "auto", choices=WAKE_SUMMATIONS),
                 symmetry=t.boolean("symmetry", False))
     if t.has("turbulence"):
         if not surfaces:
