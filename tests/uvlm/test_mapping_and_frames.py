@@ -20,9 +20,12 @@ def test_segment_kernel_matches_closed_form():
 
 
 def test_collinear_pieces_induce_as_one_segment():
-    """Biot-Savart is additive along a line (v ~ e/h (cos theta_1 - cos theta_2) with the distance h and
-    the Vatistas factor the same for every piece): a straight wake of uniform strips (Wake.inducing: one
-    ring per strip) induces what its rows do, to round-off; a bent wake is not collapsed."""
+    """Biot-Savart is additive along a line (v ~ e/h (cos theta_1 - cos theta_2) with the distance h): a
+    straight wake of uniform strips (Wake.inducing: one ring per strip) induces what its rows do, to
+    round-off without a core; with the core (measured from each piece: kernels) the pieces' factors differ
+    only near their ends, by at most (r_c / D)^4 / 2 at distance D from the corners: 1.3e-14 at the
+    default r_c = 1e-4 and these points (D >= 0.25 m; measured 1.8e-15, and 9e-5 with r_c = 0.05);
+    a bent wake is not collapsed."""
     from sharpfmu.uvlm.kernels import concat_segments, grid_segments
     from sharpfmu.uvlm.wake import Wake
     rows, te = 12, np.stack([np.zeros(5), np.linspace(-1.0, 1.0, 5), 0.1 * np.linspace(-1, 1, 5) ** 2], axis=-1)
@@ -33,9 +36,10 @@ def test_collinear_pieces_induce_as_one_segment():
     P = np.random.default_rng(3).normal(size=(40, 3))
     X, G = wake.inducing
     assert X.shape[0] == 2 and G.shape == (1, 4)
-    full = induced_velocity(P, *concat_segments(grid_segments(wake.active_corners, wake.active_Gamma)), 0.05)
-    collapsed = induced_velocity(P, *concat_segments(grid_segments(X, G)), 0.05)
-    assert np.abs(collapsed - full).max() < 1e-14 * np.abs(full).max()
+    for core in (0.0, 1e-4):
+        full = induced_velocity(P, *concat_segments(grid_segments(wake.active_corners, wake.active_Gamma)), core)
+        collapsed = induced_velocity(P, *concat_segments(grid_segments(X, G)), core)
+        assert np.abs(collapsed - full).max() < 1e-14 * np.abs(full).max()
     wake.X_G[5, 2, 2] += 1e-6
     assert wake.inducing[0].shape[0] == rows + 1
 

@@ -44,16 +44,20 @@ def test_core_is_measured_from_the_segment():
 @pytest.mark.parametrize("order", [2, 4, 6])
 def test_far_expansion_converges_at_its_order(order):
     """One cluster of random segments seen from distance d: the expansion's error falls as
-    (rho / d)^(order + 1) (halving rho / d divides it by at least 2^order)."""
+    (rho / d)^(order + 1) (halving rho / d divides it by at least 2^order). theta just above
+    rho / d: one far node, expanded to the full order."""
     rng = np.random.default_rng(0)
     A = rng.random((40, 3))
     B, G = A + 0.3 * rng.standard_normal((40, 3)), rng.standard_normal(40)
+    ends = np.concatenate([A, B])
+    c = 0.5 * (ends.min(axis=0) + ends.max(axis=0))
+    rho = np.linalg.norm(ends - c, axis=1).max()
     direction = np.array([0.6, 0.48, 0.64])
     errors = []
     for d in (4.0, 8.0, 16.0):
-        P = 0.5 + d * direction[None]
+        P = c + d * direction[None]
         u_ref = kernels.induced_velocity(P, A, B, G, 0.0)
-        u = treecode.tree_velocity(P, A, B, G, 0.0, theta=0.99, order=order, leaf=40)  # one far node
+        u = treecode.tree_velocity(P, A, B, G, 0.0, theta=1.01 * rho / d, order=order, leaf=40)
         errors.append(np.linalg.norm(u - u_ref) / np.linalg.norm(u_ref))
     assert errors[1] < errors[0] / 2 ** order and errors[2] < errors[1] / 2 ** order
 

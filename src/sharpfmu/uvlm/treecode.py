@@ -1,35 +1,42 @@
 """Treecode (Barnes-Hut) summation of the segment Biot-Savart sum, and the direct/tree choice.
 
 The velocity of S segments at T points (kernels.induced_velocity) costs T x S kernel
-evaluations; the treecode costs about T log S cluster evaluations plus T x (leaf size) exact ones:
+evaluations; the treecode costs about T log S cluster evaluations plus T x (leaf size) exact ones
+(Barnes & Hut, Nature 324, 1986; the Cartesian Taylor treecode of Lindsay & Krasny, "A particle
+method and adaptive treecode for vortex sheet motion in three-dimensional flow", J. Comput. Phys.
+172, 2001, here with straight segments as the sources):
 
 * Tree. A kd-tree of the segments' midpoints, split at the median of the longest side down to
-  ``leaf`` segments, built in numba at every call. Node k has a centre c_k (its segments' box
-  centre), a radius rho_k (farthest segment end from c_k) and the line moments of its vector
-  charges Gamma R (R = B - A, m the segment midpoint, delta = m - c):
+  ``leaf`` segments, built in numba at every call. Node j has a centre c (its segments' box
+  centre), a radius rho (farthest segment end from c) and the moments of its vector charges
+  Gamma dl (R = B - A),
 
-      Q0_m = sum Gamma R_m,   Q1_mj = sum Gamma R_m delta_j,
-      Q2_mjk = sum Gamma R_m (delta_j delta_k + R_j R_k / 12)
+      M_k,m = sum over its segments and their Gauss points y (weights w) of w Gamma R_m (y - c)^k,
 
-  (the integrals over each segment's length, exact for straight segments).
+  multi-indices k with |k| <= p (order p = ORDER; p // 2 + 1 Gauss points are exact for a straight
+  segment's moments of degree p).
 * Far field. A segment's uncored velocity is the curl of its vector potential,
-  u = curl int Gamma dl phi(x - y), phi = 1/(4 pi |r|) (Katz & Plotkin Eq. 2.68 for a line
-  vortex). Taylor-expanding phi(r - delta) about r = x - c to second order,
+  u = curl int Gamma dl / (4 pi |x - y|) (Katz & Plotkin Eq. 2.68). With the Taylor coefficients
+  a_k(x - c) of 1/|x - y| in y about c (1/|x - y| = sum_k a_k (y - c)^k, from Lindsay & Krasny's
+  recurrence) the node's potential is psi_m = sum_k a_k M_k,m / (4 pi) and, since
+  d a_k / d x_l = -(k_l + 1) a_(k + e_l),
 
-      psi_m = Q0_m phi - Q1_mj d_j phi + 1/2 Q2_mjk d_jk phi,   u_i = eps_ilm d_l psi_m,
+      4 pi u_i = -eps_ilm sum_k (k_l + 1) a_(k + e_l) M_k,m,
 
-  with error O((rho/|r|)^3) of the cluster's velocity (quadrupole order). A cluster is far from
-  x when rho_k < theta |r| (Barnes & Hut's acceptance criterion, cluster size against
-  distance only) and its nearest segment is at least ``near_core`` r_c away.
-* Near field. Leaves that are not far are summed exactly with the cored kernel
-  (kernels.segment_factor).
+  with error O((rho / |x - c|)^(p + 1)) of the node's velocity. A node is far from x when
+  rho < theta |x - c| (Barnes & Hut's criterion: the node's size against its distance only) and
+  its segments (inside the ball rho about c) are at least ``near_core`` r_c away. A far node with rho / |x - c| = q
+  takes the lowest order p' with q^(p' + 1) <= theta^(p + 1) (the same error bound; 19 % less
+  CPU time at 1e4 wake panels).
+* Near field. The leaves that are not far, exactly with the cored kernel (kernels.segment_factor).
 
 The core (kernels: Vatistas, measured from the segment) scales a segment's velocity by
-D^2 / sqrt(D^4 + r_c^4) with D the distance of x from the segment; the far field drops it. For
-D > near_core r_c = 10 r_c that factor differs from 1 by less than 1 / (2 near_core^4) = 5e-5, so
-dropping it changes each far cluster's velocity by at most 5e-5 of it, below the 1e-4 target
-(issue 15; tests/uvlm/test_treecode.py). Relative error max|u_tree - u_direct| / max|u_direct|
-(measured, theta = THETA): 2e-6 .. 3e-5 (module tests, bench/bench_wake_summation.py).
+D^2 / sqrt(D^4 + r_c^4), D the distance of x from the segment; the far field leaves it out. For
+D > near_core r_c = 10 r_c the factor differs from 1 by less than 1 / (2 near_core^4) = 5e-5, so
+leaving it out changes each far node's velocity by less than 5e-5 of it, below issue 15's 1e-4
+(measured: the near-core radius 10, 20 or 40 r_c gives the same error to 1e-10). Relative error
+max|u_tree - u_direct| / max|u_direct| at theta = THETA, p = ORDER: 6e-6 .. 5e-5 (module tests,
+bench/bench_wake_summation.py; docs/uvlm.md, Free-wake summation).
 """
 import numba as nb
 import numpy as np
@@ -41,6 +48,7 @@ ORDER = 5         # Taylor order of the far field
 LEAF = 32         # segments per leaf
 NEAR_CORE = 10.0  # far clusters are at least this many core radii from the target
 _INV_FOUR_PI = 1.0 / (4.0 * np.pi)
+_TINY = 1e-300
 _STACK = 128      # traversal stack (depth of a tree of 1e9 segments is 27)
 
 
@@ -133,22 +141,23 @@ def _moments(A, R, Gamma, lo, hi, s_q, w_q, k, minus1, n_moments):
 
 
 @nb.njit(fastmath=True, inline="always")
-def _far(rx, ry, rz, M, k, minus1, minus2, plus1, c1, c2, a):
+def _far(rx, ry, rz, M, n_coefficients, n_moments, k, minus1, minus2, plus1, c1, c2, a):
     """4 pi times the velocity at r = x - c of one node's expansion (module docstring): a (n + 1,) scratch
     receives the Taylor coefficients a_k of 1/|x - y| (Lindsay & Krasny 2001, Eq. 21 recurrence),
-    c1, c2 (n,) = (2|k| - 1)/|k|, (|k| - 1)/|k|."""
+    c1, c2 (n,) = (2|k| - 1)/|k|, (|k| - 1)/|k|; only the first n_coefficients and n_moments rows
+    (an expansion of lower order: rows are by increasing |k|)."""
     r2 = rx * rx + ry * ry + rz * rz
     inv2 = 1.0 / r2
     a[0] = np.sqrt(inv2)
     a[k.shape[0]] = 0.0
-    for i in range(1, k.shape[0]):
+    for i in range(1, n_coefficients):
         s1 = rx * a[minus1[i, 0]] + ry * a[minus1[i, 1]] + rz * a[minus1[i, 2]]
         s2 = a[minus2[i, 0]] + a[minus2[i, 1]] + a[minus2[i, 2]]
         a[i] = (c1[i] * s1 - c2[i] * s2) * inv2
     ux = 0.0
     uy = 0.0
     uz = 0.0
-    for i in range(plus1.shape[0]):  # u_i = -eps_ilm sum_k (k_l + 1) a_(k + e_l) M_k,m
+    for i in range(n_moments):  # u_i = -eps_ilm sum_k (k_l + 1) a_(k + e_l) M_k,m
         gx = (k[i, 0] + 1) * a[plus1[i, 0]]
         gy = (k[i, 1] + 1) * a[plus1[i, 1]]
         gz = (k[i, 2] + 1) * a[plus1[i, 2]]
@@ -159,10 +168,19 @@ def _far(rx, ry, rz, M, k, minus1, minus2, plus1, c1, c2, a):
 
 
 @nb.njit(cache=True, fastmath=True)
-def _evaluate(P, A, R, l4, Gamma, rc4, lo, hi, child, c, rho, M, k, minus1, minus2, plus1, c1, c2, theta2, near_core,
+def _evaluate(P, A, R, l4, Gamma, rc4, lo, hi, child, c, rho, M, k, minus1, minus2, plus1, c1, c2, theta, near_core,
               out):
     """out[t] = velocity at P[t] (T, 3) of the tree's segments: far nodes by their expansion,
-    near leaves exactly (module docstring)."""
+    near leaves exactly (module docstring). A far node with rho / |r| = q < theta takes the lowest
+    order p' whose error bound q^(p' + 1) is within the bound theta^(p + 1) of the full order p."""
+    order = 0
+    while k[plus1.shape[0] - 1].sum() > order:
+        order += 1
+    n_rows = np.zeros(order + 2, np.int64)  # rows with |k| <= j
+    for i in range(k.shape[0]):
+        n_rows[k[i].sum():] += 1
+    log_bound = (order + 1) * np.log(theta)
+    theta2 = theta * theta
     stack = np.empty(_STACK, np.int64)
     a = np.empty(k.shape[0] + 1)
     for t in range(P.shape[0]):
@@ -179,7 +197,9 @@ def _evaluate(P, A, R, l4, Gamma, rc4, lo, hi, child, c, rho, M, k, minus1, minu
             d2 = rx * rx + ry * ry + rz * rz
             gap = np.sqrt(d2) - rho[j]
             if rho[j] * rho[j] < theta2 * d2 and gap > near_core:
-                vx, vy, vz = _far(rx, ry, rz, M[j], k, minus1, minus2, plus1, c1, c2, a)
+                q2 = rho[j] * rho[j] / d2
+                p = min(order, max(1, int(np.ceil(2.0 * log_bound / np.log(q2 + _TINY))) - 1))
+                vx, vy, vz = _far(rx, ry, rz, M[j], n_rows[p + 1], n_rows[p], k, minus1, minus2, plus1, c1, c2, a)
                 ux += vx
                 uy += vy
                 uz += vz
@@ -213,7 +233,7 @@ def tree_velocity(P, A, B, Gamma, core_radius, theta=THETA, order=ORDER, leaf=LE
     moments = _moments(A, R, Gamma, lo, hi, 0.5 * (x_q + 1.0), 0.5 * w_q, k, minus1, plus1.shape[0])
     n = np.maximum(k.sum(axis=1), 1).astype(float)
     _evaluate(P, A, R, l2 * l2, Gamma, float(core_radius) ** 4, lo, hi, child, *moments, k, minus1, minus2, plus1,
-              (2 * n - 1) / n, (n - 1) / n, float(theta) ** 2, near_core * float(core_radius), out)
+              (2 * n - 1) / n, (n - 1) / n, float(theta), near_core * float(core_radius), out)
     return out
 
 

@@ -9,7 +9,8 @@ is (rows + 1) (N + 1) corners per surface whatever the number of steps.
 A wake whose strips each carry one circulation along straight sides (the steady wake, and the
 wake of a steady flight) induces as one ring per strip: the lines between its rows carry no
 circulation and the pieces of a straight side add up to one segment (the Biot-Savart law of a
-straight segment, also with the core of kernels.py, is additive along its line). ``inducing``
+straight segment is additive along its line; the core of kernels.py, measured from each piece,
+differs from the whole side's only near the pieces' ends, by (r_c / D)^4 / 2 at most). ``inducing``
 gives that grid; the corners kept are unchanged.
 """
 from dataclasses import dataclass
