@@ -46,17 +46,19 @@ def segment_factor(px, py, pz, ax, ay, az, rx, ry, rz, l4, rc4):
     cy = r1z * r2x - r1x * r2z
     cz = r1x * r2y - r1y * r2x
     c2 = cx * cx + cy * cy + cz * cz
-    n1 = np.sqrt(r1x * r1x + r1y * r1y + r1z * r1z)
-    n2 = np.sqrt(r2x * r2x + r2y * r2y + r2z * r2z)
+    n1s = r1x * r1x + r1y * r1y + r1z * r1z
+    n2s = r2x * r2x + r2y * r2y + r2z * r2z
+    n1 = np.sqrt(n1s)
+    n2 = np.sqrt(n2s)
     d1 = rx * r1x + ry * r1y + rz * r1z
     d2 = rx * r2x + ry * r2y + rz * r2z
     num = d1 * n2 - d2 * n1
-    if d1 > 0.0 and d2 < 0.0:  # P projects inside the segment: D = h, D^2 = c2 / |r0|^2
-        den = np.sqrt(c2 * c2 + rc4 * l4)
-    else:
-        D2 = min(n1 * n1, n2 * n2)
-        den = c2 * np.sqrt(1.0 + rc4 / (D2 * D2 + _TINY))
-    f = num / (n1 * n2 * den + _TINY)
+    # the core's D^4 = c2^2 / l4 where P projects inside the segment (D = h), else the nearer end's
+    # |r|^4 = m^2: f = num a / (n1 n2 sqrt(c2^2 a^2 + rc4 b)) with (a, b) = (1, l4) or (m, c2^2), no branch
+    inside = (d1 > 0.0) & (d2 < 0.0)
+    a = 1.0 if inside else min(n1s, n2s)
+    b = l4 if inside else c2 * c2
+    f = num * a / (n1 * n2 * np.sqrt(c2 * c2 * a * a + rc4 * b) + _TINY)
     # |r1 x r2|^2 = h^2 |r0|^2 and l4 = |r0|^4
     return cx, cy, cz, (f if c2 > _ON_LINE * l4 else 0.0)
 

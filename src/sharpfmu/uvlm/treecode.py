@@ -25,9 +25,9 @@ method and adaptive treecode for vortex sheet motion in three-dimensional flow",
 
   with error O((rho / |x - c|)^(p + 1)) of the node's velocity. A node is far from x when
   rho < theta |x - c| (Barnes & Hut's criterion: the node's size against its distance only) and
-  its segments (inside the ball rho about c) are at least ``near_core`` r_c away. A far node with rho / |x - c| = q
-  takes the lowest order p' with q^(p' + 1) <= theta^(p + 1) (the same error bound; 19 % less
-  CPU time at 1e4 wake panels).
+  its segments (inside the ball rho about c) are at least ``near_core`` r_c away. A far node
+  with rho / |x - c| = q takes the lowest order p' with q^(p' + 1) <= theta^(p + 1) (the same
+  error bound; 19 % less CPU time at 1e4 wake panels).
 * Near field. The leaves that are not far, exactly with the cored kernel (kernels.segment_factor).
 
 The core (kernels: Vatistas, measured from the segment) scales a segment's velocity by
