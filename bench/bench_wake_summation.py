@@ -77,10 +77,10 @@ def sweep(max_panels, direct_pairs):
         t_direct, u_direct = best_time(lambda: kernels.induced_velocity(P[sample], A, B, G, CORE), repeats)
         t_direct *= P.shape[0] / sample.size
         e_max, e_rms = errors(u_tree[sample], u_direct)
-        rows.append((n, P.shape[0] * G.size, t_direct, t_tree))
+        rows.append((n, P.shape[0] * G.size, t_direct, t_tree, bool(note)))
         print(f" {n:6d}  {P.shape[0]:7d} {G.size:8d}  {t_direct:9.4f} {t_tree:10.4f}  {t_direct / t_tree:9.2f}"
               f"   {e_max:.1e}   {e_rms:.1e}  {note}", flush=True)
-    n, pairs, t_d, t_t = map(np.array, zip(*rows))
+    n, pairs, t_d, t_t, sampled = map(np.array, zip(*rows))
     big = n >= 1000
     k_d = np.polyfit(np.log(n[big]), np.log(t_d[big]), 1)[0]
     k_t = np.polyfit(np.log(n[big]), np.log(t_t[big]), 1)[0]
@@ -96,15 +96,17 @@ def sweep(max_panels, direct_pairs):
               f"UVLMParams.tree_summation_pairs = {TREE_SUMMATION_PAIRS:.2e})")
     else:
         print("no crossover in the measured range")
-    plot(n, t_d, t_t, k_d, k_t)
+    plot(n, t_d, t_t, k_d, k_t, sampled)
 
 
-def plot(n, t_d, t_t, k_d, k_t):
+def plot(n, t_d, t_t, k_d, k_t, sampled):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4.2))
     ax.loglog(n, t_d, "o-", label=f"direct Biot-Savart (fit n^{k_d:.2f})")
+    if sampled.any():
+        ax.loglog(n[sampled], t_d[sampled], "o", color="w", markeredgecolor="C0", label="direct, sampled targets, scaled")
     ax.loglog(n, t_t, "s-", label=f"treecode, order 5, theta 0.3 (fit n^{k_t:.2f})")
     ax.set_xlabel("wake panels")
     ax.set_ylabel("s per wake-corner velocity evaluation")

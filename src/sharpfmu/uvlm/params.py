@@ -12,7 +12,7 @@ from sharpfmu.uvlm.symmetry import check_params as check_symmetry
 
 LOAD_FORMS = ("kutta_joukowski", "pressure")  # UVLMParams.load_form
 WAKE_SUMMATIONS = ("auto", "direct", "tree")  # UVLMParams.wake_summation (uvlm.treecode)
-TREE_SUMMATION_PAIRS = 150_000_000  # measured crossover, about 8 500 wake panels (bench/bench_wake_summation.py)
+TREE_SUMMATION_PAIRS = 200_000_000  # measured crossover, 1.5e8-2.8e8 pairs (8 500-11 600 wake panels) in two runs
 CONTROL_KINDS = ("flap", "all_moving")  # Surface.control_kind
 STEADY_WAKES = ("finite", "semi_infinite")  # UVLMParams.steady_wake
 SPECTRA = ("von_karman", "dryden")  # Turbulence.spectrum
