@@ -106,7 +106,8 @@ def plot(n, t_d, t_t, k_d, k_t, sampled):
     fig, ax = plt.subplots(figsize=(6, 4.2))
     ax.loglog(n, t_d, "o-", label=f"direct Biot-Savart (fit n^{k_d:.2f})")
     if sampled.any():
-        ax.loglog(n[sampled], t_d[sampled], "o", color="w", markeredgecolor="C0", label="direct, sampled targets, scaled")
+        ax.loglog(n[sampled], t_d[sampled], "o", color="w", markeredgecolor="C0",
+                  label="direct, sampled targets, scaled")
     ax.loglog(n, t_t, "s-", label=f"treecode, order 5, theta 0.3 (fit n^{k_t:.2f})")
     ax.set_xlabel("wake panels")
     ax.set_ylabel("s per wake-corner velocity evaluation")

@@ -36,7 +36,8 @@ def test_core_is_measured_from_the_segment():
         r1, r2 = P - A, P - B
         D = np.linalg.norm(P[0, 1:]) if 0 < P[0, 0] < 1 else min(np.linalg.norm(r1), np.linalg.norm(r2))
         c = np.cross(r1, r2)
-        u = c / np.sum(c ** 2) * np.dot((B - A)[0], (r1 / np.linalg.norm(r1) - r2 / np.linalg.norm(r2))[0]) / (4 * np.pi)
+        e = (r1 / np.linalg.norm(r1) - r2 / np.linalg.norm(r2))[0]
+        u = c / np.sum(c ** 2) * np.dot((B - A)[0], e) / (4 * np.pi)
         factor = D ** 2 / np.sqrt(D ** 4 + rc ** 4)
         np.testing.assert_allclose(kernels.induced_velocity(P, A, B, [1.0], rc), factor * u, rtol=1e-12, atol=1e-15)
 

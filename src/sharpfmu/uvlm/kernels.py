@@ -71,7 +71,7 @@ def _velocity_at(px, py, pz, A, R, l4, Gamma, rc4):
     uz = 0.0
     for s in range(Gamma.shape[0]):
         cx, cy, cz, f = segment_factor(px, py, pz, A[0, s], A[1, s], A[2, s],
-                                        R[0, s], R[1, s], R[2, s], l4[s], rc4)
+                                       R[0, s], R[1, s], R[2, s], l4[s], rc4)
         f *= Gamma[s]
         ux += f * cx
         uy += f * cy
@@ -112,7 +112,7 @@ def _normal_influence(P, n, A, R, l4, plus, minus, rc4, out):
         pz = P[t, 2]
         for s in range(S):
             cx, cy, cz, f = segment_factor(px, py, pz, A[0, s], A[1, s], A[2, s],
-                                            R[0, s], R[1, s], R[2, s], l4[s], rc4)
+                                           R[0, s], R[1, s], R[2, s], l4[s], rc4)
             f *= _INV_FOUR_PI
             a = plus[s]
             b = minus[s]
