@@ -58,7 +58,7 @@ def _build(Mid, leaf):
     (-1 for a leaf), the root is node 0."""
     S = Mid.shape[0]
     n_max = 2 * (S // max(leaf // 2, 1) + 1)
-    order = np.arange(S)
+    perm = np.arange(S)
     lo = np.zeros(n_max, np.int64)
     hi = np.zeros(n_max, np.int64)
     child = -np.ones((n_max, 2), np.int64)
@@ -72,7 +72,7 @@ def _build(Mid, leaf):
         a, b = lo[k], hi[k]
         if b - a <= leaf:
             continue
-        idx = order[a:b]
+        idx = perm[a:b]
         ext = np.zeros(3)
         for d in range(3):
             ext[d] = Mid[idx, d].max() - Mid[idx, d].min()
@@ -84,7 +84,7 @@ def _build(Mid, leaf):
         stack[top], stack[top + 1] = n, n + 1
         top += 2
         n += 2
-    return order, lo[:n], hi[:n], child[:n]
+    return perm, lo[:n], hi[:n], child[:n]
 
 
 def _multi_indices(order):
