@@ -34,7 +34,8 @@ def segment_factor(px, py, pz, ax, ay, az, rx, ry, rz, l4, rc4):
     """(r1 x r2) and the scalar multiplying it for a unit-circulation segment.
 
     Written with a single division: (r0.r1 |r2| - r0.r2 |r1|) / (|r1||r2| sqrt(...)); beyond the
-    segment's ends the core's D^2 is the nearer end's |r|^2 (module docstring).
+    segment's ends the core's D^2 is the nearer end's |r|^2 (module docstring) and the numerator
+    takes its cancellation-free form (comment below).
     """
     r1x = px - ax
     r1y = py - ay
@@ -52,13 +53,15 @@ def segment_factor(px, py, pz, ax, ay, az, rx, ry, rz, l4, rc4):
     n2 = np.sqrt(n2s)
     d1 = rx * r1x + ry * r1y + rz * r1z
     d2 = rx * r2x + ry * r2y + rz * r2z
-    num = d1 * n2 - d2 * n1
-    # the core's D^4 = c2^2 / l4 where P projects inside the segment (D = h), else the nearer end's
-    # |r|^4 = m^2: f = num a / (n1 n2 sqrt(c2^2 a^2 + rc4 b)) with (a, b) = (1, l4) or (m, c2^2), no branch
+    # where P projects inside the segment the core's D = h (D^4 = c2^2 / l4); beyond an end D^2 = m,
+    # the nearer end's |r|^2, and num = d1 n2 - d2 n1 = c2 (d1 + d2) / (d1 n2 + d2 n1) (d1, d2 of one
+    # sign: no cancellation near the line's extension, where num and c2 both vanish)
+    m = min(n1s, n2s)
     inside = (d1 > 0.0) & (d2 < 0.0)
-    a = 1.0 if inside else min(n1s, n2s)
-    b = l4 if inside else c2 * c2
-    f = num * a / (n1 * n2 * np.sqrt(c2 * c2 * a * a + rc4 * b) + _TINY)
+    top = d1 * n2 - d2 * n1 if inside else (d1 + d2) * m
+    root = c2 * c2 + rc4 * l4 if inside else m * m + rc4
+    bottom = n1 * n2 if inside else (d1 * n2 + d2 * n1) * n1 * n2
+    f = top / (bottom * np.sqrt(root) + _TINY)  # one square root, one division
     # |r1 x r2|^2 = h^2 |r0|^2 and l4 = |r0|^4
     return cx, cy, cz, (f if c2 > _ON_LINE * l4 else 0.0)
 
