@@ -34,8 +34,8 @@ The core (kernels: Vatistas, measured from the segment) scales a segment's veloc
 D^2 / sqrt(D^4 + r_c^4), D the distance of x from the segment; the far field leaves it out. For
 D > near_core r_c = 10 r_c the factor differs from 1 by less than 1 / (2 near_core^4) = 5e-5, so
 leaving it out changes each far node's velocity by less than 5e-5 of it, below issue 15's 1e-4
-(measured: the near-core radius 10, 20 or 40 r_c gives the same error to 1e-10). Relative error
-max|u_tree - u_direct| / max|u_direct| at theta = THETA, p = ORDER: 6e-6 .. 5e-5 (module tests,
+(measured: the near-core radius 10, 20 or 40 r_c gives the same error). Relative error
+max|u_tree - u_direct| / max|u_direct| at theta = THETA, p = ORDER: 6e-6 .. 3e-5 (module tests,
 bench/bench_wake_summation.py; docs/uvlm.md, Free-wake summation).
 """
 import numba as nb
