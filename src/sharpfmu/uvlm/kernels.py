@@ -6,10 +6,13 @@ A->B). Its induced velocity at ``P`` is (Katz & Plotkin, Eq. 10.115)
     v = Gamma/(4 pi) (r1 x r2)/|r1 x r2|^2 * r0 . (r1/|r1| - r2/|r2|),
     r0 = B - A, r1 = P - A, r2 = P - B,
 
-regularised with the Vatistas n = 2 core of radius ``r_c``: the factor h^2/sqrt(h^4 +
-r_c^4) with h the distance of P from the segment line, so that
-``v ~ (r1 x r2) / sqrt(|r1 x r2|^4 + r_c^4 |r0|^4)``. Points on the segment line (h = 0)
-get zero velocity, also for ``r_c = 0``.
+regularised with the Vatistas n = 2 core of radius ``r_c``: the factor D^2/sqrt(D^4 +
+r_c^4) with D the distance of P from the segment (from its line, h, where P projects inside
+it, so that there ``v ~ (r1 x r2) / sqrt(|r1 x r2|^4 + r_c^4 |r0|^4)``; from the nearer end
+beyond it). Measured from the segment, the core damps only segments within a few r_c of P
+(1 - factor < r_c^4 / (2 D^4)), so a far-field expansion may drop it (uvlm.treecode); a core
+measured from the line would also damp distant segments nearly collinear with P. Points on
+the segment line get zero velocity, also for ``r_c = 0``.
 
 Segment arrays are passed as (3, S) structure-of-arrays so the inner loop vectorises;
 the wrappers below take and return (n, 3) arrays. Units: m, m^2/s, m/s.
@@ -27,10 +30,12 @@ PARALLEL_PAIRS = 500_000
 
 
 @nb.njit(cache=True, fastmath=True, inline="always")
-def _segment_factor(px, py, pz, ax, ay, az, rx, ry, rz, l4, rc4):
+def segment_factor(px, py, pz, ax, ay, az, rx, ry, rz, l4, rc4):
     """(r1 x r2) and the scalar multiplying it for a unit-circulation segment.
 
-    Written with a single division: (r0.r1 |r2| - r0.r2 |r1|) / (|r1||r2| sqrt(...)).
+    Written with a single division: (r0.r1 |r2| - r0.r2 |r1|) / (|r1||r2| sqrt(...)); beyond the
+    segment's ends the core's D^2 is the nearer end's |r|^2 (module docstring) and the numerator
+    takes its cancellation-free form (comment below).
     """
     r1x = px - ax
     r1y = py - ay
@@ -42,10 +47,21 @@ def _segment_factor(px, py, pz, ax, ay, az, rx, ry, rz, l4, rc4):
     cy = r1z * r2x - r1x * r2z
     cz = r1x * r2y - r1y * r2x
     c2 = cx * cx + cy * cy + cz * cz
-    n1 = np.sqrt(r1x * r1x + r1y * r1y + r1z * r1z)
-    n2 = np.sqrt(r2x * r2x + r2y * r2y + r2z * r2z)
-    num = (rx * r1x + ry * r1y + rz * r1z) * n2 - (rx * r2x + ry * r2y + rz * r2z) * n1
-    f = num / (n1 * n2 * np.sqrt(c2 * c2 + rc4 * l4) + _TINY)
+    n1s = r1x * r1x + r1y * r1y + r1z * r1z
+    n2s = r2x * r2x + r2y * r2y + r2z * r2z
+    n1 = np.sqrt(n1s)
+    n2 = np.sqrt(n2s)
+    d1 = rx * r1x + ry * r1y + rz * r1z
+    d2 = rx * r2x + ry * r2y + rz * r2z
+    # where P projects inside the segment the core's D = h (D^4 = c2^2 / l4); beyond an end D^2 = m,
+    # the nearer end's |r|^2, and num = d1 n2 - d2 n1 = c2 (d1 + d2) / (d1 n2 + d2 n1) (d1, d2 of one
+    # sign: no cancellation near the line's extension, where num and c2 both vanish)
+    m = min(n1s, n2s)
+    inside = (d1 > 0.0) & (d2 < 0.0)
+    top = d1 * n2 - d2 * n1 if inside else (d1 + d2) * m
+    root = c2 * c2 + rc4 * l4 if inside else m * m + rc4
+    bottom = n1 * n2 if inside else (d1 * n2 + d2 * n1) * n1 * n2
+    f = top / (bottom * np.sqrt(root) + _TINY)  # one square root, one division
     # |r1 x r2|^2 = h^2 |r0|^2 and l4 = |r0|^4
     return cx, cy, cz, (f if c2 > _ON_LINE * l4 else 0.0)
 
@@ -57,8 +73,8 @@ def _velocity_at(px, py, pz, A, R, l4, Gamma, rc4):
     uy = 0.0
     uz = 0.0
     for s in range(Gamma.shape[0]):
-        cx, cy, cz, f = _segment_factor(px, py, pz, A[0, s], A[1, s], A[2, s],
-                                        R[0, s], R[1, s], R[2, s], l4[s], rc4)
+        cx, cy, cz, f = segment_factor(px, py, pz, A[0, s], A[1, s], A[2, s],
+                                       R[0, s], R[1, s], R[2, s], l4[s], rc4)
         f *= Gamma[s]
         ux += f * cx
         uy += f * cy
@@ -98,8 +114,8 @@ def _normal_influence(P, n, A, R, l4, plus, minus, rc4, out):
         py = P[t, 1]
         pz = P[t, 2]
         for s in range(S):
-            cx, cy, cz, f = _segment_factor(px, py, pz, A[0, s], A[1, s], A[2, s],
-                                            R[0, s], R[1, s], R[2, s], l4[s], rc4)
+            cx, cy, cz, f = segment_factor(px, py, pz, A[0, s], A[1, s], A[2, s],
+                                           R[0, s], R[1, s], R[2, s], l4[s], rc4)
             f *= _INV_FOUR_PI
             a = plus[s]
             b = minus[s]
