@@ -224,8 +224,8 @@ def panel_normals_and_areas(X):
 @nb.njit(cache=True)
 def _corners(xi, xi_dot, Psi, R_a, R_a_dot, Psi_dot, v_a, omega_a, C_Ga, p_G, X_a, X_G, X_dot_G, ring_a, ring_G):
     """Eqs. 33-34 at every corner of one surface, in place: X_a = R_a + C^{aB} xi,
-    X_dot_a = V_a + C^{aB} (Omega_B x xi + xi_dot) with the section velocities of Eq. 14
-    (V_a = R_a_dot + omega_a x R_a + v_a, Omega_B = T Psi_dot + C^{Ba} omega_a; crv_kernels), their G
+    X_dot_a = C^{aB} (V_B + Omega_B x xi + xi_dot) with the section velocities V_B, Omega_B of Eq. 14
+    (crv_kernels.section_velocities), their G
     components, and the ring corners (the quarter-panel shift of ``ring_corners``). xi (N+1, M+1, 3)
     and its rate in the section xi_dot (control_rate_velocity), the nodal states of the surface's
     nodes (N+1, 3), outputs (M+1, N+1, 3); real or complex (the linear UVLM's complex step)."""
@@ -234,13 +234,13 @@ def _corners(xi, xi_dot, Psi, R_a, R_a_dot, Psi_dot, v_a, omega_a, C_Ga, p_G, X_
     for j in range(xi.shape[0]):
         psi, r = (Psi[j, 0], Psi[j, 1], Psi[j, 2]), (R_a[j, 0], R_a[j, 1], R_a[j, 2])
         co = crv.coefficients(psi)
-        Omega_B = crv.add(crv.tan(co, psi, (Psi_dot[j, 0], Psi_dot[j, 1], Psi_dot[j, 2])), crv.rot_t(co, psi, w_a))
-        V_a = crv.add(crv.add((R_a_dot[j, 0], R_a_dot[j, 1], R_a_dot[j, 2]), crv.cross(w_a, r)),
-                      (v_a[0], v_a[1], v_a[2]))
+        V_B, Omega_B, _, _ = crv.section_velocities(co, psi, r, (R_a_dot[j, 0], R_a_dot[j, 1], R_a_dot[j, 2]),
+                                                    (Psi_dot[j, 0], Psi_dot[j, 1], Psi_dot[j, 2]),
+                                                    (v_a[0], v_a[1], v_a[2]), w_a)
         for m in range(M + 1):
             x = (xi[j, m, 0], xi[j, m, 1], xi[j, m, 2])
             X = crv.add(r, crv.rot(co, psi, x))
-            X_dot = crv.add(V_a, crv.rot(co, psi, crv.add(crv.cross(Omega_B, x),
+            X_dot = crv.rot(co, psi, crv.add(V_B, crv.add(crv.cross(Omega_B, x),
                                                           (xi_dot[j, m, 0], xi_dot[j, m, 1], xi_dot[j, m, 2]))))
             for i in range(3):
                 X_a[m, j, i] = X[i]
